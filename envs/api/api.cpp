@@ -1,0 +1,100 @@
+module;
+#include <cmath>
+#include <cstdint>
+#include <span>
+#include <string>
+module mimic.envs.api;
+import mimic.core;
+
+namespace mimic::envs {
+
+EnvData Env::make_data(int n_envs) const {
+  core::check(n_envs > 0, "make_data needs n_envs > 0");
+  const EnvSpec& s = spec();
+  const auto n = static_cast<std::size_t>(n_envs);
+  EnvData d;
+  d.n_envs = n_envs;
+  d.qpos.assign(n * s.nq, 0.0);
+  d.qvel.assign(n * s.nv, 0.0);
+  d.aux.assign(n * s.aux_dim, 0.0);
+  d.obs.assign(n * s.obs_dim, 0.0);
+  d.final_obs.assign(n * s.obs_dim, 0.0);
+  d.reward.assign(n, 0.0);
+  d.reward_terms.assign(n * s.reward_terms.size(), 0.0);
+  d.terminated.assign(n, 0);
+  d.truncated.assign(n, 0);
+  d.success.assign(n, 0);
+  d.invalid.assign(n, 0);
+  d.distance.assign(n, 0.0);
+  d.elapsed.assign(n, 0);
+  d.rng.assign(n, core::RngState{});
+  return d;
+}
+
+void Env::reset(EnvData& data, std::uint64_t seed) const {
+  const core::Rng root(seed);
+  for (int i = 0; i < data.n_envs; ++i) {
+    data.rng[i] = root.split(static_cast<std::uint64_t>(i)).state();
+    reset_env(data, i);
+  }
+}
+
+void Env::reset_env(EnvData& data, int i) const {
+  core::check(i >= 0 && i < data.n_envs, "reset_env: env index out of range");
+  data.elapsed[i] = 0;
+  data.terminated[i] = 0;
+  data.truncated[i] = 0;
+  data.invalid[i] = 0;
+  data.reward[i] = 0.0;
+  const std::size_t n_terms = spec().reward_terms.size();
+  for (std::size_t k = 0; k < n_terms; ++k) data.reward_terms[i * n_terms + k] = 0.0;
+  core::Rng rng = core::Rng::from_state(data.rng[i]);
+  reset_model(data, i, rng);
+  data.rng[i] = rng.state();
+}
+
+std::span<const double> Env::obs(const EnvData& data, int i) const {
+  const auto dim = static_cast<std::size_t>(spec().obs_dim);
+  return std::span<const double>(data.obs).subspan(static_cast<std::size_t>(i) * dim, dim);
+}
+
+void random_actions(const EnvSpec& spec, core::Rng& rng, std::span<double> actions, double scale) {
+  const auto dim = static_cast<std::size_t>(spec.act_dim);
+  for (std::size_t k = 0; k < actions.size(); ++k) {
+    const std::size_t j = k % dim;
+    const double mid = 0.5 * (spec.act_low[j] + spec.act_high[j]);
+    const double half = 0.5 * (spec.act_high[j] - spec.act_low[j]) * scale;
+    actions[k] = mid + half * (2.0 * rng.uniform() - 1.0);
+  }
+}
+
+bool flag_nonfinite_actions(const EnvSpec& spec, EnvData& data, std::span<const double> actions) {
+  core::check(actions.size() == static_cast<std::size_t>(data.n_envs) * spec.act_dim,
+              "step: actions must be (n_envs x act_dim)");
+  bool all_finite = true;
+  for (int i = 0; i < data.n_envs; ++i) {
+    bool finite = true;
+    for (int j = 0; j < spec.act_dim; ++j) finite = finite && std::isfinite(actions[i * spec.act_dim + j]);
+    data.invalid[i] = finite ? 0 : 1;
+    all_finite = all_finite && finite;
+  }
+  return all_finite;
+}
+
+void finish_step(const Env& env, EnvData& data) {
+  const EnvSpec& s = env.spec();
+  for (int i = 0; i < data.n_envs; ++i) {
+    if (data.invalid[i]) {
+      data.reward[i] = 0.0;
+      data.terminated[i] = 1;
+    }
+    data.elapsed[i] += 1;
+    data.truncated[i] = (s.max_steps > 0 && data.elapsed[i] >= s.max_steps) ? 1 : 0;
+    if (data.auto_reset && (data.terminated[i] || data.truncated[i])) {
+      for (int k = 0; k < s.obs_dim; ++k) data.final_obs[i * s.obs_dim + k] = data.obs[i * s.obs_dim + k];
+      env.reset_env(data, i);
+    }
+  }
+}
+
+}  // namespace mimic::envs

@@ -1,0 +1,6 @@
+/// mimic.core: errors, assertions, the counter-based RNG and hashing every other module uses.
+export module mimic.core;
+export import :error;
+export import :check;
+export import :rng;
+export import :hash;

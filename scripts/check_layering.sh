@@ -1,0 +1,27 @@
+#!/usr/bin/env bash
+# Enforces DESIGN.md's layering: modules/ never imports envs, physics or learners, and only
+# physics/ and envs/ include Bullet or Box2D headers. Also prints a per-module line count.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+status=0
+bad=$(grep -rnE '^\s*(export\s+)?import\s+mimic\.(envs|physics|learners)\b' modules 2>/dev/null || true)
+if [ -n "$bad" ]; then
+  echo "layering: modules/ imports a higher layer:"; echo "$bad"; status=1
+fi
+bad=$(grep -rnE '#\s*include\s*[<"](btBulletDynamicsCommon|Bullet|BulletDynamics|LinearMath|box2d/)' \
+  modules learners bench tests/modules 2>/dev/null || true)
+if [ -n "$bad" ]; then
+  echo "layering: Bullet/Box2D headers outside physics/ and envs/:"; echo "$bad"; status=1
+fi
+bad=$(grep -rnE '^\s*(export\s+)?import\s+mimic\.learners\b' physics envs 2>/dev/null || true)
+if [ -n "$bad" ]; then
+  echo "layering: physics/ or envs/ imports learners:"; echo "$bad"; status=1
+fi
+[ $status -eq 0 ] && echo "layering: ok"
+echo "lines per module (interface + implementation):"
+for dir in modules/* physics/* envs/* learners/*; do
+  [ -d "$dir" ] || continue
+  n=$(find "$dir" -name '*.cppm' -o -name '*.cpp' -o -name '*.h' | xargs -r cat | wc -l)
+  printf '  %-28s %6d\n' "$dir" "$n"
+done
+exit $status

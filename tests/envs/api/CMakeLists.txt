@@ -1,0 +1,1 @@
+mimic_test(NAME test_envs_api SOURCES test_api.cpp DEPS mimic.envs.api)
