@@ -24,7 +24,7 @@ set(MIMIC_LAYERS
   modules/core modules/tensor modules/autodiff modules/nn modules/optim modules/dist
   modules/checkpoint modules/data modules/policies
   physics/bullet physics/box2d
-  envs/api envs/reacher envs/inverted_pendulum envs/point_maze envs/experts envs/registry
+  envs/api envs/reacher envs/inverted_pendulum envs/point_maze envs/registry
   envs/render
   learners/common learners/bc learners/dagger learners/reinforce learners/diffusion learners/cli
   bench)

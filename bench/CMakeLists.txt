@@ -1,0 +1,30 @@
+# mimic_bench(NAME <exe> SOURCES <.cpp>... DEPS <mimic.module>... [LIBS <target>...])
+#
+# One Google Benchmark binary per layer, in the default build target. Each is also a ctest entry
+# (label bench) run with a tiny minimum time, so it keeps compiling and running; the real numbers
+# come from running the binary (or bench/peers/) by hand. Never a timed assertion.
+function(mimic_bench)
+  cmake_parse_arguments(PARSE_ARGV 0 arg "" "NAME" "SOURCES;DEPS;LIBS")
+  if(arg_UNPARSED_ARGUMENTS)
+    message(FATAL_ERROR "mimic_bench: unknown arguments '${arg_UNPARSED_ARGUMENTS}'")
+  endif()
+  if(NOT arg_NAME OR NOT arg_SOURCES)
+    message(FATAL_ERROR "mimic_bench: NAME and SOURCES are required")
+  endif()
+  add_executable(${arg_NAME} ${arg_SOURCES})
+  target_compile_options(${arg_NAME} PRIVATE ${MIMIC_WARNINGS})
+  target_compile_definitions(${arg_NAME} PRIVATE MIMIC_TESTDATA="${PROJECT_SOURCE_DIR}/tests/testdata")
+  foreach(dep IN LISTS arg_DEPS)
+    mimic_target_name(dep_target "${dep}")
+    target_link_libraries(${arg_NAME} PRIVATE ${dep_target})
+  endforeach()
+  target_link_libraries(${arg_NAME} PRIVATE ${arg_LIBS} benchmark::benchmark)
+  add_test(NAME ${arg_NAME} COMMAND ${arg_NAME} --benchmark_min_time=0.001)
+  set_tests_properties(${arg_NAME} PROPERTIES LABELS bench TIMEOUT 300)
+endfunction()
+
+foreach(sub nn envs diffusion)
+  if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${sub}/CMakeLists.txt")
+    add_subdirectory(${sub})
+  endif()
+endforeach()
