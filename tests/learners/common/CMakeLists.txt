@@ -1,0 +1,1 @@
+mimic_test(NAME test_learners_common SOURCES test_format.cpp test_stats.cpp DEPS mimic.learners.common)
