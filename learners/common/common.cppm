@@ -3,3 +3,4 @@
 export module mimic.learners.common;
 export import :format;
 export import :stats;
+export import :config;
