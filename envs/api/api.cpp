@@ -92,7 +92,26 @@ void finish_step(const Env& env, EnvData& data) {
     data.truncated[i] = (s.max_steps > 0 && data.elapsed[i] >= s.max_steps) ? 1 : 0;
     if (data.auto_reset && (data.terminated[i] || data.truncated[i])) {
       for (int k = 0; k < s.obs_dim; ++k) data.final_obs[i * s.obs_dim + k] = data.obs[i * s.obs_dim + k];
+      // Gymnasium's same-step autoreset: the step's results (reward, terms, flags, success,
+      // distance) keep describing the step that ended the episode; only the state and obs
+      // belong to the new one. reset_env clears them, so they are saved around it (a fixed
+      // buffer: no allocation in the step loop).
+      constexpr std::size_t kMaxTerms = 16;
+      const std::size_t n_terms = s.reward_terms.size();
+      core::check(n_terms <= kMaxTerms, "finish_step: at most 16 reward terms");
+      double terms[kMaxTerms];
+      for (std::size_t k = 0; k < n_terms; ++k) terms[k] = data.reward_terms[i * n_terms + k];
+      const double reward = data.reward[i], distance = data.distance[i];
+      const std::uint8_t terminated = data.terminated[i], truncated = data.truncated[i];
+      const std::uint8_t invalid = data.invalid[i], success = data.success[i];
       env.reset_env(data, i);
+      for (std::size_t k = 0; k < n_terms; ++k) data.reward_terms[i * n_terms + k] = terms[k];
+      data.reward[i] = reward;
+      data.distance[i] = distance;
+      data.terminated[i] = terminated;
+      data.truncated[i] = truncated;
+      data.invalid[i] = invalid;
+      data.success[i] = success;
     }
   }
 }

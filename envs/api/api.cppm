@@ -98,6 +98,8 @@ bool flag_nonfinite_actions(const EnvSpec& spec, EnvData& data, std::span<const 
 
 /// Common bookkeeping after a step: advances elapsed, sets truncated at max_steps, and with
 /// auto_reset copies obs to final_obs and resets finished envs. Envs call it at the end of step().
+/// After an auto-reset, reward, reward_terms, terminated, truncated, invalid, success and distance
+/// still describe the step that ended the episode; qpos/qvel/obs are the new episode's.
 void finish_step(const Env& env, EnvData& data);
 
 }  // namespace mimic::envs

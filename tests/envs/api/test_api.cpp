@@ -88,3 +88,15 @@ TEST(EnvApi, NonFiniteActionIsFlaggedAndStateKept) {
   EXPECT_EQ(d.qpos[1], x1);
   EXPECT_EQ(d.reward[1], 0.0);
 }
+
+TEST(EnvApi, AutoResetKeepsTheFinishingStepsResults) {
+  Line env;
+  auto d = env.make_data(1);
+  d.auto_reset = true;
+  env.reset(d, 3);
+  std::vector<double> act = {0.5};
+  for (int t = 0; t < 3; ++t) env.step(d, act);
+  EXPECT_TRUE(d.truncated[0]);
+  EXPECT_EQ(d.elapsed[0], 0);
+  EXPECT_NEAR(d.reward[0], -std::abs(d.final_obs[0]), 1e-15);
+}
