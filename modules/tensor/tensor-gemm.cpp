@@ -4,6 +4,8 @@ module;
 #include <cstddef>
 #include <cstring>
 #include <utility>
+
+#include <immintrin.h>
 module mimic.tensor;
 
 import mimic.core;
@@ -61,7 +63,54 @@ inline void store(T* p, Vec<T> v) {
   std::memcpy(p, &v, sizeof v);
 }
 
-// acc (MR x NR) = op(A)[0:MR, 0:kc] · B[0:kc, 0:NR], with B rows ldb apart.
+template <class T>
+inline Vec<T> load_partial(const T* p, int count) {  // lanes ≥ count are zero; never reads past p[count-1]
+#if defined(__AVX512F__)
+  if constexpr (sizeof(T) == 4) {
+    return (Vec<T>)_mm512_maskz_loadu_ps(static_cast<__mmask16>((1u << count) - 1u), p);
+  } else {
+    return (Vec<T>)_mm512_maskz_loadu_pd(static_cast<__mmask8>((1u << count) - 1u), p);
+  }
+#else
+  Vec<T> v{};
+  for (int l = 0; l < count; ++l) v[l] = p[l];
+  return v;
+#endif
+}
+
+// Horizontal sum by halving shuffles in a fixed order (deterministic, no round trip through memory).
+template <class V>
+inline auto hsum_vec(V v) {
+  constexpr int lanes = sizeof(V) / sizeof(v[0]);
+  if constexpr (lanes == 16) {
+    return hsum_vec(__builtin_shufflevector(v, v, 0, 1, 2, 3, 4, 5, 6, 7) +
+                    __builtin_shufflevector(v, v, 8, 9, 10, 11, 12, 13, 14, 15));
+  } else if constexpr (lanes == 8) {
+    return hsum_vec(__builtin_shufflevector(v, v, 0, 1, 2, 3) + __builtin_shufflevector(v, v, 4, 5, 6, 7));
+  } else if constexpr (lanes == 4) {
+    return hsum_vec(__builtin_shufflevector(v, v, 0, 1) + __builtin_shufflevector(v, v, 2, 3));
+  } else {
+    static_assert(lanes == 2);
+    return v[0] + v[1];
+  }
+}
+template <class T>
+inline T hsum(Vec<T> v) {
+  return hsum_vec(v);
+}
+
+template <class T>
+inline void put(T* c, T v, T alpha, T beta) {
+  *c = beta != T(0) ? alpha * v + beta * *c : alpha * v;
+}
+
+// Where a micro-tile's result goes: C[i, j] lives at c[i·rs + j·cs]. cs == 1 is the plain case;
+// rs == 1 is a transposed store, used when the product is computed as Cᵀ = op(B)ᵀ·op(A)ᵀ.
+struct Out {
+  Index rs, cs;
+};
+
+// acc (MR x NR) = A'[0:MR, 0:kc] · B'[0:kc, 0:NR] with A' read through strides and B' rows ldb apart.
 template <class T, int MR>
 inline void micro_kernel(int kc, const T* a, Index a_rs, Index a_cs, const T* b, Index ldb, Vec<T> (&acc)[kMR][2]) {
   for (int r = 0; r < MR; ++r) acc[r][0] = acc[r][1] = Vec<T>{};
@@ -78,12 +127,11 @@ inline void micro_kernel(int kc, const T* a, Index a_rs, Index a_cs, const T* b,
   }
 }
 
-// C tile (mr x nr) = alpha·acc + beta·C; beta == 0 never reads C.
 template <class T>
-inline void write_tile(int mr, int nr, const Vec<T> (&acc)[kMR][2], T alpha, T beta, T* c, Index ldc) {
-  if (nr == kNR<T>) {
+inline void write_tile(int mr, int nr, const Vec<T> (&acc)[kMR][2], T alpha, T beta, T* c, Out o) {
+  if (nr == kNR<T> && o.cs == 1) {
     for (int r = 0; r < mr; ++r) {
-      T* cr = c + r * ldc;
+      T* cr = c + r * o.rs;
       Vec<T> v0 = alpha * acc[r][0], v1 = alpha * acc[r][1];
       if (beta != T(0)) {
         v0 += beta * load(cr);
@@ -94,37 +142,42 @@ inline void write_tile(int mr, int nr, const Vec<T> (&acc)[kMR][2], T alpha, T b
     }
     return;
   }
+  alignas(64) T tmp[kMR][kNR<T>];
   for (int r = 0; r < mr; ++r) {
-    alignas(64) T tmp[kNR<T>];
-    store(tmp, acc[r][0]);
-    store(tmp + kW<T>, acc[r][1]);
-    T* cr = c + r * ldc;
-    for (int j = 0; j < nr; ++j) cr[j] = beta != T(0) ? alpha * tmp[j] + beta * cr[j] : alpha * tmp[j];
+    store(tmp[r], acc[r][0]);
+    store(tmp[r] + kW<T>, acc[r][1]);
+  }
+  if (o.cs == 1) {
+    for (int r = 0; r < mr; ++r)
+      for (int q = 0; q < nr; ++q) put(c + r * o.rs + q, tmp[r][q], alpha, beta);
+  } else {
+    for (int q = 0; q < nr; ++q)
+      for (int r = 0; r < mr; ++r) put(c + r * o.rs + q * o.cs, tmp[r][q], alpha, beta);
   }
 }
 
 template <class T, int MR>
 inline void tile(int nr, int kc, const T* a, Index a_rs, Index a_cs, const T* b, Index ldb, T alpha, T beta, T* c,
-                 Index ldc) {
+                 Out o) {
   Vec<T> acc[kMR][2];
   micro_kernel<T, MR>(kc, a, a_rs, a_cs, b, ldb, acc);
-  write_tile<T>(MR, nr, acc, alpha, beta, c, ldc);
+  write_tile<T>(MR, nr, acc, alpha, beta, c, o);
 }
 
 template <class T>
-using TileFn = void (*)(int, int, const T*, Index, Index, const T*, Index, T, T, T*, Index);
+using TileFn = void (*)(int, int, const T*, Index, Index, const T*, Index, T, T, T*, Out);
 
 template <class T, int... R>
 constexpr auto make_tiles(std::integer_sequence<int, R...>) {
   return std::array<TileFn<T>, sizeof...(R)>{&tile<T, R + 1>...};
 }
 
-// C (m x n) = alpha·op(A)·B + beta·C for one k block (kc ≤ kKC), B (kc x n) row-major with rows ldb apart.
+// C (m x n) = alpha·A'·B' + beta·C over one k block (kc ≤ kKC); B' (kc x n) has unit column stride.
 template <class T>
 void gemm_block(int m, int n, int kc, T alpha, const T* a, Index a_rs, Index a_cs, const T* b, Index ldb, T beta,
-                T* c, Index ldc) {
+                T* c, Out o) {
   static constexpr auto tiles = make_tiles<T>(std::make_integer_sequence<int, kMR>{});
-  alignas(64) T edge[kKC * kNR<T>];  // the last, partial column sliver of B, zero padded
+  alignas(64) T edge[kKC * kNR<T>];  // the last, partial column sliver of B', zero padded
   for (int ic = 0; ic < m; ic += kMC) {
     const int mc = std::min(kMC, m - ic);
     for (int j = 0; j < n; j += kNR<T>) {
@@ -132,75 +185,128 @@ void gemm_block(int m, int n, int kc, T alpha, const T* a, Index a_rs, Index a_c
       const T* bj = b + j;
       Index bld = ldb;
       if (nr < kNR<T>) {
-        for (int p = 0; p < kc; ++p) {
+        for (int p = 0; p < kc; ++p)
           for (int q = 0; q < kNR<T>; ++q) edge[p * kNR<T> + q] = q < nr ? b[p * ldb + j + q] : T(0);
-        }
         bj = edge;
         bld = kNR<T>;
       }
       for (int i = ic; i < ic + mc; i += kMR) {
         const int mr = std::min(kMR, ic + mc - i);
-        tiles[mr - 1](nr, kc, a + i * a_rs, a_rs, a_cs, bj, bld, alpha, beta, c + i * ldc + j, ldc);
+        tiles[mr - 1](nr, kc, a + i * a_rs, a_rs, a_cs, bj, bld, alpha, beta, c + i * o.rs + j * o.cs, o);
       }
     }
   }
 }
 
-// C (m x n) = alpha·A·Bᵀ + beta·C for few rows: each entry is a dot product along k of a row of A
-// and a row of B, four B rows at a time so each A vector is loaded once per four products.
+// dst (kc x nc, rows ld apart) = transpose of src (nc x kc, rows lds apart), in 8 x 8 blocks so
+// both the strided reads and the writes stay within a few cache lines.
+template <class T>
+void transpose_into(T* dst, Index ld, const T* src, Index lds, int nc, int kc) {
+  for (int j0 = 0; j0 < nc; j0 += 8) {
+    const int j1 = std::min(nc, j0 + 8);
+    for (int q0 = 0; q0 < kc; q0 += 8) {
+      const int q1 = std::min(kc, q0 + 8);
+      for (int q = q0; q < q1; ++q)
+        for (int j = j0; j < j1; ++j) dst[q * ld + j] = src[j * lds + q];
+    }
+  }
+}
+
+// C = alpha·A·Bᵀ + beta·C with A (m x k) and B (n x k) both k-contiguous, for few rows or few
+// columns: dot products along k, eight B rows at a time so each A vector is loaded once per eight
+// and eight independent accumulators hide the FMA latency.
+template <class T, int G>
+inline void dot_group(int k, const T* ai, const T* b, Index ldb, T alpha, T beta, T* c) {
+  constexpr int w = kW<T>;
+  Vec<T> s[G] = {};
+  int p = 0;
+  for (; p + w <= k; p += w) {
+    const Vec<T> av = load(ai + p);
+#pragma clang loop unroll(full)
+    for (int q = 0; q < G; ++q) s[q] += av * load(b + q * ldb + p);
+  }
+  if (p < k) {
+    const int rest = k - p;
+    const Vec<T> av = load_partial(ai + p, rest);
+#pragma clang loop unroll(full)
+    for (int q = 0; q < G; ++q) s[q] += av * load_partial(b + q * ldb + p, rest);
+  }
+  for (int q = 0; q < G; ++q) put(c + q, hsum<T>(s[q]), alpha, beta);
+}
+
 template <class T>
 void gemm_dot(int m, int n, int k, T alpha, const T* a, Index lda, const T* b, Index ldb, T beta, T* c, Index ldc) {
-  constexpr int w = kW<T>;
   for (int i = 0; i < m; ++i) {
     const T* ai = a + i * lda;
+    T* ci = c + i * ldc;
     int j = 0;
-    for (; j + 4 <= n; j += 4) {
-      const T* b0 = b + j * ldb;
-      Vec<T> s0{}, s1{}, s2{}, s3{};
-      int p = 0;
-      for (; p + w <= k; p += w) {
-        const Vec<T> av = load(ai + p);
-        s0 += av * load(b0 + p);
-        s1 += av * load(b0 + ldb + p);
-        s2 += av * load(b0 + 2 * ldb + p);
-        s3 += av * load(b0 + 3 * ldb + p);
-      }
-      T r[4] = {0, 0, 0, 0};
-      for (int l = 0; l < w; ++l) {
-        r[0] += s0[l];
-        r[1] += s1[l];
-        r[2] += s2[l];
-        r[3] += s3[l];
-      }
-      for (; p < k; ++p) {
-        r[0] += ai[p] * b0[p];
-        r[1] += ai[p] * b0[ldb + p];
-        r[2] += ai[p] * b0[2 * ldb + p];
-        r[3] += ai[p] * b0[3 * ldb + p];
-      }
-      for (int q = 0; q < 4; ++q) {
-        T* cij = c + i * ldc + j + q;
-        *cij = beta != T(0) ? alpha * r[q] + beta * *cij : alpha * r[q];
-      }
+    for (; j + 8 <= n; j += 8) dot_group<T, 8>(k, ai, b + j * ldb, ldb, alpha, beta, ci + j);
+    if (j + 4 <= n) {
+      dot_group<T, 4>(k, ai, b + j * ldb, ldb, alpha, beta, ci + j);
+      j += 4;
     }
-    for (; j < n; ++j) {
-      const T* bj = b + j * ldb;
-      Vec<T> s{};
-      int p = 0;
-      for (; p + w <= k; p += w) s += load(ai + p) * load(bj + p);
-      T r = 0;
-      for (int l = 0; l < w; ++l) r += s[l];
-      for (; p < k; ++p) r += ai[p] * bj[p];
-      T* cij = c + i * ldc + j;
-      *cij = beta != T(0) ? alpha * r + beta * *cij : alpha * r;
+    if (j + 2 <= n) {
+      dot_group<T, 2>(k, ai, b + j * ldb, ldb, alpha, beta, ci + j);
+      j += 2;
     }
+    if (j < n) dot_group<T, 1>(k, ai, b + j * ldb, ldb, alpha, beta, ci + j);
   }
 }
 
+// C[i, j0 : j0 + NV·W] for one row i: Σ_p A'[i, p]·B'[p, :] with NV accumulators (axpy form).
+// `last` < W makes the final vector partial (masked).
+template <class T, int NV>
+inline void gemv_chunk(int k, const T* a, Index a_cs, const T* b, Index ldb, int last, T alpha, T beta, T* c, Out o) {
+  constexpr int w = kW<T>;
+  Vec<T> s[NV] = {};
+  for (int p = 0; p < k; ++p) {
+    const T av = a[p * a_cs];
+    const T* bp = b + p * ldb;
+#pragma clang loop unroll(full)
+    for (int v = 0; v < NV - 1; ++v) s[v] += av * load(bp + v * w);
+    s[NV - 1] += av * (last == w ? load(bp + (NV - 1) * w) : load_partial(bp + (NV - 1) * w, last));
+  }
+  if (o.cs == 1 && last == w && beta == T(0)) {
+    for (int v = 0; v < NV; ++v) store(c + v * w, alpha * s[v]);
+    return;
+  }
+  for (int v = 0; v < NV; ++v) {
+    const int count = v == NV - 1 ? last : w;
+    for (int l = 0; l < count; ++l) put(c + (v * w + l) * o.cs, s[v][l], alpha, beta);
+  }
+}
+
+// C = alpha·A'·B' + beta·C for very few rows, B' (k x n) with unit column stride.
 template <class T>
-void scale_c(int m, int n, T beta, T* c, Index ldc) {
+void gemv_rows(int m, int n, int k, T alpha, const T* a, Index a_rs, Index a_cs, const T* b, Index ldb, T beta, T* c,
+               Out o) {
+  constexpr int w = kW<T>;
   for (int i = 0; i < m; ++i) {
-    for (int j = 0; j < n; ++j) c[i * ldc + j] = beta != T(0) ? beta * c[i * ldc + j] : T(0);
+    const T* ai = a + i * a_rs;
+    T* ci = c + i * o.rs;
+    int j = 0;
+    for (; j + 8 * w <= n; j += 8 * w) gemv_chunk<T, 8>(k, ai, a_cs, b + j, ldb, w, alpha, beta, ci + j * o.cs, o);
+    for (; j + 2 * w <= n; j += 2 * w) gemv_chunk<T, 2>(k, ai, a_cs, b + j, ldb, w, alpha, beta, ci + j * o.cs, o);
+    if (j < n) {
+      const int last = std::min(w, n - j);
+      gemv_chunk<T, 1>(k, ai, a_cs, b + j, ldb, last, alpha, beta, ci + j * o.cs, o);
+      j += last;
+    }
+    if (j < n) gemv_chunk<T, 1>(k, ai, a_cs, b + j, ldb, n - j, alpha, beta, ci + j * o.cs, o);
+  }
+}
+
+// All k blocks of C = alpha·A'·B' + beta·C (beta applies once, on the first block).
+template <class T>
+void gemm_unit_b(int m, int n, int k, T alpha, const T* a, Index a_rs, Index a_cs, const T* b, Index ldb, T beta, T* c,
+                 Out o) {
+  if (m <= 2) {
+    gemv_rows<T>(m, n, k, alpha, a, a_rs, a_cs, b, ldb, beta, c, o);
+    return;
+  }
+  for (int p = 0; p < k; p += kKC) {
+    const int kc = std::min(kKC, k - p);
+    gemm_block<T>(m, n, kc, alpha, a + p * a_cs, a_rs, a_cs, b + p * ldb, ldb, p == 0 ? beta : T(1), c, o);
   }
 }
 
@@ -213,33 +319,46 @@ void gemm_impl(Trans ta, Trans tb, int m, int n, int k, T alpha, const T* a, int
   core::check(ldc >= std::max(1, n), "gemm: ldc smaller than n");
   if (m == 0 || n == 0) return;
   if (k == 0 || alpha == T(0)) {
-    scale_c(m, n, beta, c, ldc);
+    for (int i = 0; i < m; ++i)
+      for (int j = 0; j < n; ++j) c[Index(i) * ldc + j] = beta != T(0) ? beta * c[Index(i) * ldc + j] : T(0);
     return;
   }
-  const Index a_rs = ta == Trans::no ? lda : 1;
-  const Index a_cs = ta == Trans::no ? 1 : lda;
-  if (tb == Trans::no) {
-    for (int p = 0; p < k; p += kKC) {
-      const int kc = std::min(kKC, k - p);
-      gemm_block<T>(m, n, kc, alpha, a + p * a_cs, a_rs, a_cs, b + Index(p) * ldb, ldb, p == 0 ? beta : T(1), c, ldc);
-    }
+  const Out plain{ldc, 1}, swapped{1, ldc};
+  const Index a_rs = ta == Trans::no ? lda : 1, a_cs = ta == Trans::no ? 1 : lda;
+  const Index b_rs = tb == Trans::no ? ldb : 1, b_cs = tb == Trans::no ? 1 : ldb;
+  // Computing Cᵀ = op(B)ᵀ·op(A)ᵀ instead needs op(A)ᵀ with unit column stride, i.e. ta == yes.
+  const bool swap_free = ta == Trans::yes && (tb == Trans::yes || (n < kNR<T> && m > n));
+  if (tb == Trans::no && !swap_free) {
+    gemm_unit_b<T>(m, n, k, alpha, a, a_rs, a_cs, b, ldb, beta, c, plain);
     return;
   }
-  if (ta == Trans::no && m <= 4) {
+  if (swap_free) {
+    gemm_unit_b<T>(n, m, k, alpha, b, b_cs, b_rs, a, lda, beta, c, swapped);
+    return;
+  }
+  // A·Bᵀ with both operands k-contiguous.
+  if (m <= 4 || n <= 4) {
     gemm_dot<T>(m, n, k, alpha, a, lda, b, ldb, beta, c, ldc);
     return;
   }
-  // Transposed B: copy each (kc x nc) block of op(B) into a row-major panel, then run the plain path.
+  // Transpose the smaller operand, a (kKC x kNC) block at a time, into a fixed thread-local panel.
   alignas(64) static thread_local T panel[kKC * kNC];
-  for (int jc = 0; jc < n; jc += kNC) {
-    const int nc = std::min(kNC, n - jc);
+  // Packing A means computing Cᵀ, whose tiles are stored transposed element by element (≈ m·n extra).
+  const bool pack_a = Index(m) * (k + n) < Index(n) * k;
+  const int outer = pack_a ? m : n;
+  const T* src = pack_a ? a : b;
+  const Index lds = pack_a ? lda : ldb;
+  for (int jc = 0; jc < outer; jc += kNC) {
+    const int nc = std::min(kNC, outer - jc);
     for (int p = 0; p < k; p += kKC) {
       const int kc = std::min(kKC, k - p);
-      for (int j = 0; j < nc; ++j) {
-        const T* src = b + Index(jc + j) * ldb + p;
-        for (int q = 0; q < kc; ++q) panel[q * kNC + j] = src[q];
+      transpose_into(panel, kNC, src + jc * lds + p, lds, nc, kc);
+      const T bet = p == 0 ? beta : T(1);
+      if (pack_a) {  // Cᵀ[:, jc:jc+nc] = B·panel
+        gemm_block<T>(n, nc, kc, alpha, b + p, ldb, 1, panel, kNC, bet, c + jc * Index(ldc), swapped);
+      } else {  // C[:, jc:jc+nc] = A·panel
+        gemm_block<T>(m, nc, kc, alpha, a + p, lda, 1, panel, kNC, bet, c + jc, plain);
       }
-      gemm_block<T>(m, nc, kc, alpha, a + p * a_cs, a_rs, a_cs, panel, kNC, p == 0 ? beta : T(1), c + jc, ldc);
     }
   }
 }

@@ -73,7 +73,9 @@ INSTANTIATE_TEST_SUITE_P(Shapes, GemmShapes,
                                            std::tuple{32, 256, 11}, std::tuple{32, 256, 256}, std::tuple{32, 2, 256},
                                            std::tuple{256, 11, 32}, std::tuple{256, 256, 32}, std::tuple{2, 256, 32},
                                            std::tuple{17, 31, 257}, std::tuple{9, 300, 513}, std::tuple{130, 270, 40},
-                                           std::tuple{64, 64, 1}, std::tuple{7, 1, 600}, std::tuple{1, 520, 300}));
+                                           std::tuple{64, 64, 1}, std::tuple{7, 1, 600}, std::tuple{1, 520, 300},
+                                           std::tuple{2, 37, 9}, std::tuple{1, 16, 256}, std::tuple{2, 200, 3},
+                                           std::tuple{300, 3, 70}, std::tuple{40, 9, 1030}));
 
 TEST(Gemm, ZeroKScalesC) {
   std::vector<float> c = {1, 2, 3, 4};
