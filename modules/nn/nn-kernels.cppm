@@ -1,0 +1,38 @@
+module;
+#include <span>
+export module mimic.nn:kernels;
+
+export namespace mimic::nn {
+
+/// Elementwise activation of a layer.
+enum class Activation { none, relu, tanh, mish };
+
+/// Lower-case name ("relu").
+const char* activation_name(Activation a);
+
+// llm.c-style kernels: outputs first, d-prefixed gradients, raw row-major buffers. They never
+// allocate. Shapes: B = batch rows, `in`/`out` feature widths; weights are PyTorch's (out x in).
+
+/// out (B x out) = inp (B x in) · weightᵀ + bias. `bias` may be null.
+void linear_forward(float* out, const float* inp, const float* weight, const float* bias, int B, int in, int out_dim);
+
+/// dweight (out x in) += doutᵀ·inp; dbias (out) += column sums of dout (skipped when null);
+/// dinp (B x in) += dout·weight, or = when `accumulate_dinp` is false; skipped when dinp is null.
+void linear_backward(float* dinp, float* dweight, float* dbias, const float* dout, const float* inp,
+                     const float* weight, int B, int in, int out_dim, bool accumulate_dinp = true);
+
+/// post[i] = act(pre[i]) for n elements (in place allowed). ReLU propagates NaN (max(0, NaN) = NaN).
+void activation_forward(Activation act, float* post, const float* pre, int n);
+
+/// dpre[i] = dpost[i] · act'(pre[i]) (overwrites); `post` is act(pre) (used by relu and tanh).
+/// In place (dpre == dpost) allowed.
+void activation_backward(Activation act, float* dpre, const float* dpost, const float* pre, const float* post, int n);
+
+/// Mean squared error over all n elements (F.mse_loss); writes dpred = 2·(pred − target)/n
+/// (overwrites) when dpred is non-null. Returns the loss (accumulated in double).
+float mse_forward_backward(float* dpred, const float* pred, const float* target, int n);
+
+/// True when all n values are finite (no NaN, no ±Inf).
+bool all_finite(const float* x, int n);
+
+}  // namespace mimic::nn

@@ -1,0 +1,146 @@
+module;
+#include <algorithm>
+#include <cstring>
+#include <memory>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+module mimic.nn;
+
+import mimic.core;
+
+namespace mimic::nn {
+
+LinearLayer add_linear(ParamSet& params, std::string_view prefix, int in, int out) {
+  core::check(in > 0 && out > 0, "add_linear: '" + std::string(prefix) + "' needs positive sizes, got in " +
+                                     std::to_string(in) + ", out " + std::to_string(out));
+  LinearLayer l;
+  l.in = in;
+  l.out = out;
+  l.weight = params.add(std::string(prefix) + ".weight", {out, in});
+  l.bias = params.add(std::string(prefix) + ".bias", {out});
+  return l;
+}
+
+Mlp add_mlp(ParamSet& params, std::string_view prefix, const MlpSpec& spec) {
+  core::check(spec.in > 0 && spec.out > 0 && spec.depth >= 0 && (spec.depth == 0 || spec.hidden > 0),
+              "add_mlp: bad spec for '" + std::string(prefix) + "' (in " + std::to_string(spec.in) + ", hidden " +
+                  std::to_string(spec.hidden) + ", out " + std::to_string(spec.out) + ", depth " +
+                  std::to_string(spec.depth) + ")");
+  Mlp m;
+  m.spec = spec;
+  for (int l = 0; l <= spec.depth; ++l) {
+    const int in = l == 0 ? spec.in : spec.hidden;
+    const int out = l == spec.depth ? spec.out : spec.hidden;
+    m.layers.push_back(add_linear(params, std::string(prefix) + "." + std::to_string(2 * l), in, out));
+  }
+  return m;
+}
+
+void init_mlp(ParamSet& params, const Mlp& mlp, core::Rng& rng) {
+  for (const LinearLayer& l : mlp.layers) init_linear(params, l.weight, l.bias, rng);
+}
+
+MlpWorkspace::MlpWorkspace(const Mlp& mlp, int max_batch_rows) : max_batch(max_batch_rows) {
+  core::check(max_batch_rows > 0, "MlpWorkspace: max_batch must be positive");
+  core::check(!mlp.layers.empty(), "MlpWorkspace: the MLP has no layers");
+  int widest = mlp.spec.in;
+  for (const LinearLayer& l : mlp.layers) {
+    const std::size_t n = static_cast<std::size_t>(max_batch_rows) * l.out;
+    pre.push_back(std::make_unique<float[]>(n));
+    post.push_back(std::make_unique<float[]>(n));
+    widest = std::max({widest, l.in, l.out});
+  }
+  for (auto& d : dbuf) d = std::make_unique<float[]>(static_cast<std::size_t>(max_batch_rows) * widest);
+}
+
+namespace {
+
+Activation layer_activation(const Mlp& mlp, std::size_t l) {
+  return l + 1 == mlp.layers.size() ? mlp.spec.output_activation : mlp.spec.activation;
+}
+
+void check_batch(const Mlp& mlp, const MlpWorkspace& ws, std::size_t x_size, int batch, const char* op) {
+  core::check(batch > 0 && batch <= ws.max_batch, std::string(op) + ": batch " + std::to_string(batch) +
+                                                      " outside [1, " + std::to_string(ws.max_batch) +
+                                                      "] of the workspace");
+  core::check(x_size == static_cast<std::size_t>(batch) * mlp.spec.in,
+              std::string(op) + ": x has " + std::to_string(x_size) + " floats, expected (" + std::to_string(batch) +
+                  " x " + std::to_string(mlp.spec.in) + ")");
+  core::check(ws.pre.size() == mlp.layers.size(), std::string(op) + ": workspace was built for another MLP");
+}
+
+// Runs every layer; returns the last layer's post-activation buffer.
+const float* run_forward(const Mlp& mlp, const ParamSet& params, const float* x, int batch, MlpWorkspace& ws) {
+  const float* h = x;
+  for (std::size_t l = 0; l < mlp.layers.size(); ++l) {
+    const LinearLayer& L = mlp.layers[l];
+    float* pre = ws.pre[l].get();
+    linear_forward(pre, h, params.values(L.weight).data(), params.values(L.bias).data(), batch, L.in, L.out);
+    const Activation act = layer_activation(mlp, l);
+    if (act == Activation::none) {
+      h = pre;
+    } else {
+      activation_forward(act, ws.post[l].get(), pre, batch * L.out);
+      h = ws.post[l].get();
+    }
+  }
+  return h;
+}
+
+}  // namespace
+
+ForwardResult mlp_forward(const Mlp& mlp, const ParamSet& params, std::span<const float> x, int batch,
+                          MlpWorkspace& ws) {
+  check_batch(mlp, ws, x.size(), batch, "mlp_forward");
+  const float* out = run_forward(mlp, params, x.data(), batch, ws);
+  ws.batch = batch;
+  const int n = batch * mlp.spec.out;
+  return ForwardResult{std::span<const float>(out, static_cast<std::size_t>(n)), all_finite(out, n)};
+}
+
+void mlp_backward(const Mlp& mlp, ParamSet& params, std::span<const float> x, std::span<const float> d_output,
+                  int batch, MlpWorkspace& ws) {
+  check_batch(mlp, ws, x.size(), batch, "mlp_backward");
+  core::check(ws.batch == batch, "mlp_backward: batch " + std::to_string(batch) + " differs from the last mlp_forward (" +
+                                     std::to_string(ws.batch) + ")");
+  core::check(d_output.size() == static_cast<std::size_t>(batch) * mlp.spec.out,
+              "mlp_backward: d_output has " + std::to_string(d_output.size()) + " floats, expected (" +
+                  std::to_string(batch) + " x " + std::to_string(mlp.spec.out) + ")");
+  const float* d = d_output.data();
+  int cur = 0;
+  for (std::size_t li = mlp.layers.size(); li-- > 0;) {
+    const LinearLayer& L = mlp.layers[li];
+    const Activation act = layer_activation(mlp, li);
+    const float* dpre = d;
+    if (act != Activation::none) {
+      float* buf = ws.dbuf[cur].get();
+      activation_backward(act, buf, d, ws.pre[li].get(), ws.post[li].get(), batch * L.out);
+      dpre = buf;
+    }
+    const float* inp = li == 0 ? x.data()
+                               : (layer_activation(mlp, li - 1) == Activation::none ? ws.pre[li - 1].get()
+                                                                                    : ws.post[li - 1].get());
+    float* dinp = li == 0 ? nullptr : ws.dbuf[1 - cur].get();
+    linear_backward(dinp, params.grads(L.weight).data(), params.grads(L.bias).data(), dpre, inp,
+                    params.values(L.weight).data(), batch, L.in, L.out, /*accumulate_dinp=*/false);
+    d = dinp;
+    cur = 1 - cur;
+  }
+}
+
+bool mlp_infer(const Mlp& mlp, const ParamSet& params, std::span<const float> x, std::span<float> y, int batch,
+               MlpWorkspace& ws) {
+  check_batch(mlp, ws, x.size(), batch, "mlp_infer");
+  const int n = batch * mlp.spec.out;
+  core::check(y.size() == static_cast<std::size_t>(n), "mlp_infer: y has " + std::to_string(y.size()) +
+                                                           " floats, expected (" + std::to_string(batch) + " x " +
+                                                           std::to_string(mlp.spec.out) + ")");
+  const float* out = run_forward(mlp, params, x.data(), batch, ws);
+  std::memcpy(y.data(), out, sizeof(float) * n);
+  ws.batch = 0;  // the activations no longer match a training forward
+  return all_finite(y.data(), n);
+}
+
+}  // namespace mimic::nn
