@@ -118,9 +118,8 @@ void ParamSet::zero_grad() {
 }
 
 void ParamSet::copy_values_from(const ParamSet& other) {
-  core::check(other.infos_.size() == infos_.size() && other.size_ == size_,
-              "ParamSet::copy_values_from: the sets have different layouts (" + std::to_string(infos_.size()) +
-                  " vs " + std::to_string(other.infos_.size()) + " parameters)");
+  core::check(other.infos_.size() == infos_.size(), "ParamSet::copy_values_from: " + std::to_string(infos_.size()) +
+                                                        " vs " + std::to_string(other.infos_.size()) + " parameters");
   for (std::size_t i = 0; i < infos_.size(); ++i)
     core::check(infos_[i].name == other.infos_[i].name && infos_[i].shape == other.infos_[i].shape,
                 "ParamSet::copy_values_from: parameter '" + infos_[i].name + "' " + shape_text(infos_[i].shape) +
