@@ -1,0 +1,33 @@
+module;
+#include <functional>
+#include <memory>
+#include <string>
+#include <string_view>
+#include <vector>
+// Internal partition: the table row type and one adder per env module. An adder is compiled
+// only when its env module is part of the build (see CMakeLists.txt), so a name is never
+// registered without a real implementation behind it.
+module mimic.envs.registry:entries;
+import :types;
+import mimic.core;
+import mimic.envs.api;
+
+namespace mimic::envs::registry {
+
+/// One registry row.
+struct Entry {
+  EnvInfo info;
+  std::function<core::Expected<std::unique_ptr<Env>>(const EnvOptions&)> make_env;
+  // Builds the noise-free expert for `mode` (already validated against info.expert_modes).
+  std::function<core::Expected<std::unique_ptr<Expert>>(std::string_view mode, const EnvOptions&)> make_expert;
+};
+
+/// Splits "key=value" options, rejecting keys not in `allowed` (error names the env and the valid keys).
+core::Expected<std::vector<std::pair<std::string, std::string>>> parse_params(const EnvInfo& info,
+                                                                            const std::vector<std::string>& params);
+
+void add_reacher_entries(std::vector<Entry>& table);
+void add_inverted_pendulum_entries(std::vector<Entry>& table);
+void add_point_maze_entries(std::vector<Entry>& table);
+
+}  // namespace mimic::envs::registry
