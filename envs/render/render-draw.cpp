@@ -179,10 +179,13 @@ struct Renderer::Impl {
   void draw_text(const Overlay& o, double distance) {
     cairo_identity_matrix(cr);
     cairo_select_font_face(cr, "sans-serif", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
-    cairo_set_font_size(cr, 15);
+    cairo_set_font_size(cr, 14);
     char line[256];
-    std::snprintf(line, sizeof line, "%s   episode %d   step %d   return %.3f   dist %.3f%s", spec.name.c_str(),
-                  o.episode + 1, o.step, o.episode_return, distance, o.success ? "   success" : "");
+    // Distance is the goal distance for Reacher and PointMaze; InvertedPendulum has no goal.
+    char dist[48] = "";
+    if (info.family != EnvFamily::inverted_pendulum) std::snprintf(dist, sizeof dist, "   d %.3f", distance);
+    std::snprintf(line, sizeof line, "%s   ep %d   t %d   R %.3f%s%s", spec.name.c_str(), o.episode + 1, o.step,
+                  o.episode_return, dist, o.success ? "   success" : "");
     set(cr, o.success ? Rgb{0.0, 0.5, 0.2} : kText);
     cairo_move_to(cr, 8, 18);
     cairo_show_text(cr, line);

@@ -20,7 +20,6 @@ module;
 module mimic.envs.render;
 import mimic.core;
 
-extern char** environ;
 
 namespace mimic::envs::render {
 namespace {

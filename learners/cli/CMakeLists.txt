@@ -4,14 +4,14 @@ find_package(CLI11 CONFIG QUIET)
 find_package(nlohmann_json 3.10 REQUIRED)
 
 mimic_module(NAME mimic.learners.cli
-  INTERFACES cli.cppm cli-command.cppm cli-files.cppm cli-json.cppm cli-serve.cppm
-  SOURCES cli-command.cpp cli-files.cpp cli-json.cpp cli-serve.cpp
-  DEPS mimic.core mimic.envs.api
+  INTERFACES cli.cppm cli-command.cppm cli-files.cppm cli-json.cppm cli-serve.cppm cli-setup.cppm
+  SOURCES cli-command.cpp cli-files.cpp cli-json.cpp cli-serve.cpp cli-setup.cpp
+  DEPS mimic.core mimic.envs.api mimic.envs.registry
   PRIVATE_LIBS nlohmann_json::nlohmann_json)
 
 # One cmd-<name>.cpp per subcommand; each registers itself, so a new subcommand is a new file.
 # A command whose modules are not built yet is left out (it appears once they land).
-set(_cmd_sources cmd-serve.cpp)
+set(_cmd_sources cmd-envs.cpp cmd-serve.cpp)
 set(_cmd_libs mimic_learners_cli mimic_envs_registry)
 if(TARGET mimic_envs_render AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/cmd-render.cpp")
   list(APPEND _cmd_sources cmd-render.cpp)

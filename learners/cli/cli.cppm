@@ -5,3 +5,4 @@ export import :command;
 export import :files;
 export import :json;
 export import :serve;
+export import :setup;

@@ -32,4 +32,16 @@ inline std::optional<int> parse_args(CLI::App& app, int argc, char** argv) {
   return std::nullopt;
 }
 
+// Adds the shared env flags to `app` (a template so this header needs no module types; Flags is
+// mimic::learners::cli::EnvFlags). `expert_flag` adds --expert (act with the scripted expert).
+template <class Flags>
+void add_env_flags(CLI::App& app, Flags& flags, const std::string& env_names, bool expert_flag) {
+  app.add_option("--env", flags.env, "environment name: " + env_names)->required();
+  if (expert_flag) app.add_flag("--expert", flags.expert, "act with the env's scripted expert (default: uniform random actions)");
+  app.add_option("--expert-mode", flags.expert_mode, "expert mode (default: the env's first; `mimic envs` lists them)");
+  app.add_option("--noise", flags.noise, "std of Gaussian noise added to every expert action, then clipped to the action box (default 0)");
+  app.add_option("--max-steps", flags.max_steps, "override the env's episode cap (default 0 = the env's own)");
+  app.add_option("--env-param", flags.env_params, "env-specific option KEY=VALUE (repeatable)");
+}
+
 }  // namespace mimic_cli
