@@ -1,4 +1,4 @@
 mimic_module(NAME mimic.tensor
-  INTERFACES tensor.cppm tensor-gemm.cppm
-  SOURCES tensor-gemm.cpp
+  INTERFACES tensor.cppm tensor-shape.cppm tensor-view.cppm tensor-gemm.cppm tensor-ops.cppm tensor-conv.cppm
+  SOURCES tensor-shape.cpp tensor-gemm.cpp tensor-ops.cpp tensor-layout.cpp tensor-conv.cpp tensor-norm.cpp
   DEPS mimic.core)

@@ -21,7 +21,6 @@ import mimic.core;
 namespace mimic::tensor {
 namespace {
 
-using Index = std::ptrdiff_t;
 
 #if defined(__AVX512F__)
 constexpr int kVecBytes = 64;
@@ -198,16 +197,21 @@ void gemm_block(int m, int n, int kc, T alpha, const T* a, Index a_rs, Index a_c
   }
 }
 
-// dst (kc x nc, rows ld apart) = transpose of src (nc x kc, rows lds apart), in 8 x 8 blocks so
-// both the strided reads and the writes stay within a few cache lines.
+// dst (kc x nc, rows ld apart)[q][j] = src[q·sq + j·sj]. When q is the contiguous index of src
+// (a transpose) the copy goes in 8 x 8 blocks so reads and writes both stay within a few lines.
 template <class T>
-void transpose_into(T* dst, Index ld, const T* src, Index lds, int nc, int kc) {
+void pack(T* dst, Index ld, const T* src, Index sq, Index sj, int kc, int nc) {
+  if (sq != 1) {
+    for (int q = 0; q < kc; ++q)
+      for (int j = 0; j < nc; ++j) dst[q * ld + j] = src[q * sq + j * sj];
+    return;
+  }
   for (int j0 = 0; j0 < nc; j0 += 8) {
     const int j1 = std::min(nc, j0 + 8);
     for (int q0 = 0; q0 < kc; q0 += 8) {
       const int q1 = std::min(kc, q0 + 8);
       for (int q = q0; q < q1; ++q)
-        for (int j = j0; j < j1; ++j) dst[q * ld + j] = src[j * lds + q];
+        for (int j = j0; j < j1; ++j) dst[q * ld + j] = src[q + j * sj];
     }
   }
 }
@@ -216,7 +220,7 @@ void transpose_into(T* dst, Index ld, const T* src, Index lds, int nc, int kc) {
 // columns: dot products along k, eight B rows at a time so each A vector is loaded once per eight
 // and eight independent accumulators hide the FMA latency.
 template <class T, int G>
-inline void dot_group(int k, const T* ai, const T* b, Index ldb, T alpha, T beta, T* c) {
+inline void dot_group(int k, const T* ai, const T* b, Index ldb, T alpha, T beta, T* c, Index c_cs) {
   constexpr int w = kW<T>;
   Vec<T> s[G] = {};
   int p = 0;
@@ -231,25 +235,25 @@ inline void dot_group(int k, const T* ai, const T* b, Index ldb, T alpha, T beta
 #pragma clang loop unroll(full)
     for (int q = 0; q < G; ++q) s[q] += av * load_partial(b + q * ldb + p, rest);
   }
-  for (int q = 0; q < G; ++q) put(c + q, hsum<T>(s[q]), alpha, beta);
+  for (int q = 0; q < G; ++q) put(c + q * c_cs, hsum<T>(s[q]), alpha, beta);
 }
 
 template <class T>
-void gemm_dot(int m, int n, int k, T alpha, const T* a, Index lda, const T* b, Index ldb, T beta, T* c, Index ldc) {
+void gemm_dot(int m, int n, int k, T alpha, const T* a, Index lda, const T* b, Index ldb, T beta, T* c, Out o) {
   for (int i = 0; i < m; ++i) {
     const T* ai = a + i * lda;
-    T* ci = c + i * ldc;
+    T* ci = c + i * o.rs;
     int j = 0;
-    for (; j + 8 <= n; j += 8) dot_group<T, 8>(k, ai, b + j * ldb, ldb, alpha, beta, ci + j);
+    for (; j + 8 <= n; j += 8) dot_group<T, 8>(k, ai, b + j * ldb, ldb, alpha, beta, ci + j * o.cs, o.cs);
     if (j + 4 <= n) {
-      dot_group<T, 4>(k, ai, b + j * ldb, ldb, alpha, beta, ci + j);
+      dot_group<T, 4>(k, ai, b + j * ldb, ldb, alpha, beta, ci + j * o.cs, o.cs);
       j += 4;
     }
     if (j + 2 <= n) {
-      dot_group<T, 2>(k, ai, b + j * ldb, ldb, alpha, beta, ci + j);
+      dot_group<T, 2>(k, ai, b + j * ldb, ldb, alpha, beta, ci + j * o.cs, o.cs);
       j += 2;
     }
-    if (j < n) dot_group<T, 1>(k, ai, b + j * ldb, ldb, alpha, beta, ci + j);
+    if (j < n) dot_group<T, 1>(k, ai, b + j * ldb, ldb, alpha, beta, ci + j * o.cs, o.cs);
   }
 }
 
@@ -310,6 +314,58 @@ void gemm_unit_b(int m, int n, int k, T alpha, const T* a, Index a_rs, Index a_c
   }
 }
 
+// The general driver: C = alpha·A'·B' + beta·C for any element strides of A' (m x k), B' (k x n)
+// and C (m x n).
+template <class T>
+void strided_impl(int m, int n, int k, T alpha, const T* a, Index a_rs, Index a_cs, const T* b, Index b_rs,
+                  Index b_cs, T beta, T* c, Out o) {
+  if (m == 0 || n == 0) return;
+  if (k == 0 || alpha == T(0)) {
+    for (int i = 0; i < m; ++i)
+      for (int j = 0; j < n; ++j) {
+        T& cij = c[i * o.rs + j * o.cs];
+        cij = beta != T(0) ? beta * cij : T(0);
+      }
+    return;
+  }
+  const Out swapped{o.cs, o.rs};
+  // Computing Cᵀ = B'ᵀ·A'ᵀ needs A'ᵀ with unit column stride (a_rs == 1); it also widens a narrow C.
+  const bool swap = a_rs == 1 && (b_cs != 1 || (n < kNR<T> && m > n));
+  if (b_cs == 1 && !swap) {
+    gemm_unit_b<T>(m, n, k, alpha, a, a_rs, a_cs, b, b_rs, beta, c, o);
+    return;
+  }
+  if (swap) {
+    gemm_unit_b<T>(n, m, k, alpha, b, b_cs, b_rs, a, a_cs, beta, c, swapped);
+    return;
+  }
+  // Both operands k-contiguous (A·Bᵀ): few rows or columns are dot products.
+  if (a_cs == 1 && b_rs == 1 && (m <= 4 || n <= 4)) {
+    gemm_dot<T>(m, n, k, alpha, a, a_rs, b, b_cs, beta, c, o);
+    return;
+  }
+  // Otherwise copy the cheaper operand, a (kKC x kNC) block at a time, into a fixed thread-local
+  // panel with unit column stride. Packing A' means computing Cᵀ, whose tiles are stored transposed
+  // element by element (≈ m·n extra).
+  alignas(64) static thread_local T panel[kKC * kNC];
+  const bool pack_a = Index(m) * (k + n) < Index(n) * k;
+  const int outer = pack_a ? m : n;
+  for (int jc = 0; jc < outer; jc += kNC) {
+    const int nc = std::min(kNC, outer - jc);
+    for (int p = 0; p < k; p += kKC) {
+      const int kc = std::min(kKC, k - p);
+      const T bet = p == 0 ? beta : T(1);
+      if (pack_a) {  // panel = A'ᵀ block; Cᵀ[:, jc:jc+nc] = B'ᵀ·panel
+        pack(panel, kNC, a + jc * a_rs + p * a_cs, a_cs, a_rs, kc, nc);
+        gemm_block<T>(n, nc, kc, alpha, b + p * b_rs, b_cs, b_rs, panel, kNC, bet, c + jc * o.rs, swapped);
+      } else {  // panel = B' block; C[:, jc:jc+nc] = A'·panel
+        pack(panel, kNC, b + p * b_rs + jc * b_cs, b_rs, b_cs, kc, nc);
+        gemm_block<T>(m, nc, kc, alpha, a + p * a_cs, a_rs, a_cs, panel, kNC, bet, c + jc * o.cs, o);
+      }
+    }
+  }
+}
+
 template <class T>
 void gemm_impl(Trans ta, Trans tb, int m, int n, int k, T alpha, const T* a, int lda, const T* b, int ldb, T beta, T* c,
                int ldc) {
@@ -317,50 +373,9 @@ void gemm_impl(Trans ta, Trans tb, int m, int n, int k, T alpha, const T* a, int
   core::check(lda >= std::max(1, ta == Trans::no ? k : m), "gemm: lda smaller than the stored row of A");
   core::check(ldb >= std::max(1, tb == Trans::no ? n : k), "gemm: ldb smaller than the stored row of B");
   core::check(ldc >= std::max(1, n), "gemm: ldc smaller than n");
-  if (m == 0 || n == 0) return;
-  if (k == 0 || alpha == T(0)) {
-    for (int i = 0; i < m; ++i)
-      for (int j = 0; j < n; ++j) c[Index(i) * ldc + j] = beta != T(0) ? beta * c[Index(i) * ldc + j] : T(0);
-    return;
-  }
-  const Out plain{ldc, 1}, swapped{1, ldc};
   const Index a_rs = ta == Trans::no ? lda : 1, a_cs = ta == Trans::no ? 1 : lda;
   const Index b_rs = tb == Trans::no ? ldb : 1, b_cs = tb == Trans::no ? 1 : ldb;
-  // Computing Cᵀ = op(B)ᵀ·op(A)ᵀ instead needs op(A)ᵀ with unit column stride, i.e. ta == yes.
-  const bool swap_free = ta == Trans::yes && (tb == Trans::yes || (n < kNR<T> && m > n));
-  if (tb == Trans::no && !swap_free) {
-    gemm_unit_b<T>(m, n, k, alpha, a, a_rs, a_cs, b, ldb, beta, c, plain);
-    return;
-  }
-  if (swap_free) {
-    gemm_unit_b<T>(n, m, k, alpha, b, b_cs, b_rs, a, lda, beta, c, swapped);
-    return;
-  }
-  // A·Bᵀ with both operands k-contiguous.
-  if (m <= 4 || n <= 4) {
-    gemm_dot<T>(m, n, k, alpha, a, lda, b, ldb, beta, c, ldc);
-    return;
-  }
-  // Transpose the smaller operand, a (kKC x kNC) block at a time, into a fixed thread-local panel.
-  alignas(64) static thread_local T panel[kKC * kNC];
-  // Packing A means computing Cᵀ, whose tiles are stored transposed element by element (≈ m·n extra).
-  const bool pack_a = Index(m) * (k + n) < Index(n) * k;
-  const int outer = pack_a ? m : n;
-  const T* src = pack_a ? a : b;
-  const Index lds = pack_a ? lda : ldb;
-  for (int jc = 0; jc < outer; jc += kNC) {
-    const int nc = std::min(kNC, outer - jc);
-    for (int p = 0; p < k; p += kKC) {
-      const int kc = std::min(kKC, k - p);
-      transpose_into(panel, kNC, src + jc * lds + p, lds, nc, kc);
-      const T bet = p == 0 ? beta : T(1);
-      if (pack_a) {  // Cᵀ[:, jc:jc+nc] = B·panel
-        gemm_block<T>(n, nc, kc, alpha, b + p, ldb, 1, panel, kNC, bet, c + jc * Index(ldc), swapped);
-      } else {  // C[:, jc:jc+nc] = A·panel
-        gemm_block<T>(m, nc, kc, alpha, a + p, lda, 1, panel, kNC, bet, c + jc, plain);
-      }
-    }
-  }
+  strided_impl<T>(m, n, k, alpha, a, a_rs, a_cs, b, b_rs, b_cs, beta, c, Out{ldc, 1});
 }
 
 template <class T>
@@ -389,6 +404,14 @@ void gemm(Trans ta, Trans tb, int m, int n, int k, float alpha, const float* a, 
 void gemm(Trans ta, Trans tb, int m, int n, int k, double alpha, const double* a, int lda, const double* b, int ldb,
           double beta, double* c, int ldc) {
   gemm_impl<double>(ta, tb, m, n, k, alpha, a, lda, b, ldb, beta, c, ldc);
+}
+void gemm_strided(int m, int n, int k, float alpha, const float* a, Index a_rs, Index a_cs, const float* b,
+                  Index b_rs, Index b_cs, float beta, float* c, Index c_rs, Index c_cs) {
+  strided_impl<float>(m, n, k, alpha, a, a_rs, a_cs, b, b_rs, b_cs, beta, c, Out{c_rs, c_cs});
+}
+void gemm_strided(int m, int n, int k, double alpha, const double* a, Index a_rs, Index a_cs, const double* b,
+                  Index b_rs, Index b_cs, double beta, double* c, Index c_rs, Index c_cs) {
+  strided_impl<double>(m, n, k, alpha, a, a_rs, a_cs, b, b_rs, b_cs, beta, c, Out{c_rs, c_cs});
 }
 void gemm_naive(Trans ta, Trans tb, int m, int n, int k, float alpha, const float* a, int lda, const float* b, int ldb,
                 float beta, float* c, int ldc) {
