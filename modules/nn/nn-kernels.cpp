@@ -42,6 +42,35 @@ void linear_backward(float* dinp, float* dweight, float* dbias, const float* dou
 }
 
 namespace {
+typedef float V16 __attribute__((ext_vector_type(16)));
+typedef int I16 __attribute__((ext_vector_type(16)));
+inline V16 load16(const float* p) {
+  V16 v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+inline void store16(float* p, V16 v) { std::memcpy(p, &v, sizeof v); }
+
+// Branch-free selects in 16-lane vectors: a data-dependent branch per element mispredicts about
+// half the time on ReLU masks, which cost more than the GEMMs around it.
+// Forward keeps x unless x < 0, so NaN passes through instead of becoming 0.
+void relu_forward(float* post, const float* pre, int n) {
+  int i = 0;
+  for (; i + 16 <= n; i += 16) {
+    const V16 x = load16(pre + i);
+    store16(post + i, x < 0.0f ? V16(0.0f) : x);
+  }
+  for (; i < n; ++i) post[i] = pre[i] < 0.0f ? 0.0f : pre[i];
+}
+void relu_backward(float* dpre, const float* dpost, const float* post, int n) {
+  int i = 0;
+  for (; i + 16 <= n; i += 16) {
+    const V16 y = load16(post + i), d = load16(dpost + i);
+    store16(dpre + i, y > 0.0f ? d : V16(0.0f));
+  }
+  for (; i < n; ++i) dpre[i] = post[i] > 0.0f ? dpost[i] : 0.0f;
+}
+
 // softplus with PyTorch's threshold 20 (above it softplus(x) = x to float precision).
 inline float softplus(float x) { return x > 20.0f ? x : std::log1p(std::exp(x)); }
 }  // namespace
@@ -52,8 +81,7 @@ void activation_forward(Activation act, float* post, const float* pre, int n) {
       if (post != pre) std::memcpy(post, pre, sizeof(float) * n);
       return;
     case Activation::relu:
-      // Written as a select on (x < 0) so NaN passes through instead of becoming 0.
-      for (int i = 0; i < n; ++i) post[i] = pre[i] < 0.0f ? 0.0f : pre[i];
+      relu_forward(post, pre, n);
       return;
     case Activation::tanh:
       for (int i = 0; i < n; ++i) post[i] = std::tanh(pre[i]);
@@ -70,7 +98,7 @@ void activation_backward(Activation act, float* dpre, const float* dpost, const 
       if (dpre != dpost) std::memcpy(dpre, dpost, sizeof(float) * n);
       return;
     case Activation::relu:
-      for (int i = 0; i < n; ++i) dpre[i] = post[i] > 0.0f ? dpost[i] : 0.0f;
+      relu_backward(dpre, dpost, post, n);
       return;
     case Activation::tanh:
       for (int i = 0; i < n; ++i) dpre[i] = dpost[i] * (1.0f - post[i] * post[i]);

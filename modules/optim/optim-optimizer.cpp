@@ -1,5 +1,6 @@
 module;
 #include <cmath>
+#include <cstring>
 #include <cstdint>
 #include <span>
 #include <string>
@@ -10,6 +11,16 @@ import mimic.core;
 import mimic.nn;
 
 namespace mimic::optim {
+
+namespace {
+typedef float V16 __attribute__((ext_vector_type(16)));
+inline V16 load16(const float* p) {
+  V16 v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+inline void store16(float* p, V16 v) { std::memcpy(p, &v, sizeof v); }
+}  // namespace
 
 OptimizerConfig adam(double lr, double weight_decay) {
   OptimizerConfig c;
@@ -118,25 +129,32 @@ void Optimizer::step(std::span<float> params, std::span<const float> grads, doub
   const float eps = static_cast<float>(config_.eps);
   float* __restrict m = m_.data();
   float* __restrict v = v_.data();
-  if (config_.kind == OptimizerKind::adamw) {
+  if (config_.kind == OptimizerKind::adamw && config_.weight_decay != 0.0) {
     // Decoupled decay first: p.mul_(1 − lr·wd).
     const float decay = static_cast<float>(1.0 - lr * config_.weight_decay);
-    if (config_.weight_decay != 0.0)
-      for (std::size_t i = 0; i < n; ++i) p[i] *= decay;
-  } else if (config_.weight_decay != 0.0) {
-    for (std::size_t i = 0; i < n; ++i) {
-      const float gi = g[i] + wd * p[i];
-      m[i] = b1 * m[i] + omb1 * gi;
-      v[i] = b2 * v[i] + omb2 * gi * gi;
-      p[i] -= step_size * (m[i] / (std::sqrt(v[i]) / bc2_sqrt + eps));
-    }
-    return;
+    for (std::size_t i = 0; i < n; ++i) p[i] *= decay;
   }
-  for (std::size_t i = 0; i < n; ++i) {
-    const float gi = g[i];
+  const float l2 = config_.kind == OptimizerKind::adam ? wd : 0.0f;
+  // Explicit 16-lane vectors: std::sqrt keeps errno semantics and would block vectorisation, and
+  // this loop is the optimiser's whole cost. Lanes and the scalar tail compute identical values
+  // (IEEE sqrt and division are correctly rounded).
+  std::size_t i = 0;
+  for (; i + 16 <= n; i += 16) {
+    V16 gi = load16(g + i), pi = load16(p + i), mi = load16(m + i), vi = load16(v + i);
+    if (l2 != 0.0f) gi = gi + l2 * pi;
+    mi = b1 * mi + omb1 * gi;
+    vi = b2 * vi + omb2 * gi * gi;
+    pi = pi - step_size * (mi / (__builtin_elementwise_sqrt(vi) / bc2_sqrt + eps));
+    store16(m + i, mi);
+    store16(v + i, vi);
+    store16(p + i, pi);
+  }
+  for (; i < n; ++i) {
+    float gi = g[i];
+    if (l2 != 0.0f) gi = gi + l2 * p[i];
     m[i] = b1 * m[i] + omb1 * gi;
     v[i] = b2 * v[i] + omb2 * gi * gi;
-    p[i] -= step_size * (m[i] / (std::sqrt(v[i]) / bc2_sqrt + eps));
+    p[i] = p[i] - step_size * (m[i] / (__builtin_elementwise_sqrt(v[i]) / bc2_sqrt + eps));
   }
 }
 
