@@ -17,3 +17,5 @@ mimic_module(NAME mimic.envs.registry
   SOURCES ${_registry_sources}
   DEPS ${_registry_deps})
 target_compile_definitions(mimic_envs_registry PRIVATE ${_registry_defs})
+# The course's expert network (reacher course-mlp mode) is read from the source tree's test data.
+target_compile_definitions(mimic_envs_registry PRIVATE MIMIC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -18,13 +18,21 @@ namespace mimic::envs::registry {
 struct Entry {
   EnvInfo info;
   std::function<core::Expected<std::unique_ptr<Env>>(const EnvOptions&)> make_env;
-  // Builds the noise-free expert for `mode` (already validated against info.expert_modes).
-  std::function<core::Expected<std::unique_ptr<Expert>>(std::string_view mode, const EnvOptions&)> make_expert;
+  // Builds the expert for `mode` (already validated against info.expert_modes) with Gaussian
+  // action noise `noise_sigma` (validated >= 0). An env module whose experts have their own
+  // documented noise option uses it; otherwise the adder wraps with add_action_noise.
+  std::function<core::Expected<std::unique_ptr<Expert>>(std::string_view mode, const EnvOptions&, double noise_sigma)>
+      make_expert;
 };
 
 /// Splits "key=value" options, rejecting keys not in `allowed` (error names the env and the valid keys).
 core::Expected<std::vector<std::pair<std::string, std::string>>> parse_params(const EnvInfo& info,
                                                                             const std::vector<std::string>& params);
+
+/// "1"/"true"/"0"/"false" -> bool; the error names the option and the env.
+core::Expected<bool> param_bool(const EnvInfo& info, const std::string& key, const std::string& value);
+/// A finite decimal number; the error names the option and the env.
+core::Expected<double> param_double(const EnvInfo& info, const std::string& key, const std::string& value);
 
 void add_reacher_entries(std::vector<Entry>& table);
 void add_inverted_pendulum_entries(std::vector<Entry>& table);

@@ -22,7 +22,10 @@ core::Expected<EnvInfo> env_info(std::string_view name);
 core::Expected<std::unique_ptr<Env>> make_env(std::string_view name, const EnvOptions& options = {});
 
 /// Builds the scripted expert of env `env_name` in `options.mode`, with optional Gaussian
-/// action noise (drawn per env from the seed given to Expert::prepare). Errors: unknown env,
+/// action noise N(0, sigma^2) per component, env i drawing from a stream of the seed given to
+/// Expert::prepare. Reacher's experts add it unclipped (the env clamps the control; rewards
+/// see the noisy action); InvertedPendulum's LQR adds it before its +-3 clamp; experts without
+/// their own noise option are wrapped by add_action_noise (clipped to the action box). Errors: unknown env,
 /// unknown mode (listing the valid ones), an env without an expert, a negative or non-finite sigma.
 core::Expected<std::unique_ptr<Expert>> make_expert(std::string_view env_name, const ExpertOptions& options = {},
                                                     const EnvOptions& env_options = {});

@@ -15,7 +15,7 @@ struct EnvOptions {
 /// How to build an env's scripted expert.
 struct ExpertOptions {
   std::string mode;          // "" = the env's default mode (EnvInfo::expert_modes[0])
-  double noise_sigma = 0.0;  // std of N(0, sigma^2) added to every action component, then clipped to the action box
+  double noise_sigma = 0.0;  // std of N(0, sigma^2) added to every action component (make_expert: where it is clipped)
 };
 
 /// Which physical system an env simulates (what a renderer draws, which state layout it has).

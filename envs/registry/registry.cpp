@@ -3,6 +3,7 @@ module;
 #include <cmath>
 #include <functional>
 #include <cstdint>
+#include <cstdlib>
 #include <span>
 #include <memory>
 #include <string>
@@ -99,6 +100,23 @@ core::Expected<std::vector<std::pair<std::string, std::string>>> parse_params(co
   return out;
 }
 
+core::Expected<bool> param_bool(const EnvInfo& info, const std::string& key, const std::string& value) {
+  if (value == "1" || value == "true") return true;
+  if (value == "0" || value == "false") return false;
+  return core::make_error(core::ErrorCode::invalid_argument,
+                          "option " + key + "=" + value + " for env " + info.name + ": expected 0, 1, true or false");
+}
+
+core::Expected<double> param_double(const EnvInfo& info, const std::string& key, const std::string& value) {
+  char* end = nullptr;
+  const double v = std::strtod(value.c_str(), &end);
+  if (value.empty() || end != value.c_str() + value.size() || !std::isfinite(v)) {
+    return core::make_error(core::ErrorCode::invalid_argument,
+                            "option " + key + "=" + value + " for env " + info.name + ": expected a finite number");
+  }
+  return v;
+}
+
 std::vector<std::string> env_names() {
   std::vector<std::string> names;
   for (const Entry& e : table()) names.push_back(e.info.name);
@@ -139,12 +157,7 @@ core::Expected<std::unique_ptr<Expert>> make_expert(std::string_view env_name, c
     return core::make_error(core::ErrorCode::invalid_argument,
                             "expert noise sigma must be finite and >= 0, got " + std::to_string(options.noise_sigma));
   }
-  auto expert = (*entry)->make_expert(mode, env_options);
-  if (!expert) return expert.error();
-  if (options.noise_sigma == 0.0) return std::move(*expert);
-  auto env = (*entry)->make_env(env_options);
-  if (!env) return env.error();
-  return add_action_noise(std::move(*expert), (*env)->spec(), options.noise_sigma);
+  return (*entry)->make_expert(mode, env_options, options.noise_sigma);
 }
 
 std::unique_ptr<Expert> add_action_noise(std::unique_ptr<Expert> inner, const EnvSpec& spec, double sigma) {

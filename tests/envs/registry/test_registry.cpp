@@ -1,0 +1,138 @@
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <memory>
+#include <span>
+#include <string>
+#include <vector>
+import mimic.core;
+import mimic.envs.api;
+import mimic.envs.registry;
+
+namespace envs = mimic::envs;
+namespace reg = mimic::envs::registry;
+
+namespace {
+
+// The full list in the issue's order; a build lists the prefix whose modules exist.
+const std::vector<std::string> kAll = {"reacher",         "reacher-v4",      "inverted-pendulum", "inverted-pendulum-v4",
+                                       "pointmaze-umaze", "pointmaze-medium", "pointmaze-large",  "pointmaze-open",
+                                       "pointmaze-course"};
+
+bool listed(const std::string& name) {
+  const auto names = reg::env_names();
+  return std::find(names.begin(), names.end(), name) != names.end();
+}
+
+}  // namespace
+
+TEST(Registry, EveryListedNameIsARealEnvWithItsOwnName) {
+  for (const std::string& name : reg::env_names()) {
+    EXPECT_NE(std::find(kAll.begin(), kAll.end(), name), kAll.end()) << name << " is not an issue env name";
+    auto env = reg::make_env(name);
+    ASSERT_TRUE(env.has_value()) << name << ": " << env.error().describe();
+    const envs::EnvSpec& s = (*env)->spec();
+    EXPECT_EQ(s.name, name);
+    EXPECT_GT(s.obs_dim, 0);
+    EXPECT_EQ(s.act_low.size(), static_cast<std::size_t>(s.act_dim));
+    EXPECT_GT(s.render_fps, 0) << name;
+    auto d = (*env)->make_data(2);
+    (*env)->reset(d, 1);
+    for (const double x : d.obs) EXPECT_TRUE(std::isfinite(x));
+  }
+}
+
+TEST(Registry, UnknownEnvNamesTheValidOnes) {
+  const auto env = reg::make_env("X");
+  ASSERT_FALSE(env.has_value());
+  const std::string msg = env.error().describe();
+  EXPECT_EQ(msg.rfind("unknown env 'X'; valid: ", 0), 0u) << msg;
+  for (const std::string& name : reg::env_names()) EXPECT_NE(msg.find(name), std::string::npos);
+  EXPECT_FALSE(reg::env_info("X").has_value());
+  EXPECT_FALSE(reg::make_expert("X").has_value());
+}
+
+TEST(Registry, MaxStepsOverridesTheCapAndBadOptionsAreErrors) {
+  if (!listed("inverted-pendulum-v4")) GTEST_SKIP() << "envs.inverted_pendulum not built";
+  auto env = reg::make_env("inverted-pendulum-v4", reg::EnvOptions{200, {}});
+  ASSERT_TRUE(env.has_value());
+  EXPECT_EQ((*env)->spec().max_steps, 200);
+  auto bad = reg::make_env("inverted-pendulum-v4", reg::EnvOptions{0, {"gravity=3"}});
+  ASSERT_FALSE(bad.has_value());
+  EXPECT_EQ(bad.error().describe(),
+            "unknown option 'gravity=3' for env inverted-pendulum-v4; valid: legacy_capsule_inertia=0|1, reset_noise_scale=X");
+  auto bad_value = reg::make_env("inverted-pendulum-v4", reg::EnvOptions{0, {"legacy_capsule_inertia=maybe"}});
+  ASSERT_FALSE(bad_value.has_value());
+  EXPECT_NE(bad_value.error().describe().find("expected 0, 1, true or false"), std::string::npos);
+  EXPECT_FALSE(reg::make_env("inverted-pendulum-v4", reg::EnvOptions{-1, {}}).has_value());
+}
+
+TEST(Registry, ExpertModesAreValidatedAndExpertsAct) {
+  for (const std::string& name : reg::env_names()) {
+    auto info = reg::env_info(name);
+    ASSERT_TRUE(info.has_value());
+    const auto bad = reg::make_expert(name, reg::ExpertOptions{"telepathy", 0.0});
+    ASSERT_FALSE(bad.has_value());
+    EXPECT_NE(bad.error().describe().find("unknown expert mode 'telepathy' for env " + name + "; valid: "),
+              std::string::npos);
+    EXPECT_FALSE(reg::make_expert(name, reg::ExpertOptions{"", -1.0}).has_value());
+    auto env = reg::make_env(name);
+    ASSERT_TRUE(env.has_value());
+    for (const std::string& mode : info->expert_modes) {
+      auto expert = reg::make_expert(name, reg::ExpertOptions{mode, 0.0});
+      ASSERT_TRUE(expert.has_value()) << name << "/" << mode << ": " << expert.error().describe();
+      auto d = (*env)->make_data(1);
+      (*env)->reset(d, 3);
+      (*expert)->prepare(1, 3);
+      (*expert)->begin_episode(0, (*env)->obs(d, 0));
+      std::vector<double> a(static_cast<std::size_t>((*env)->spec().act_dim), 99.0);
+      (*expert)->act(0, (*env)->obs(d, 0), a);
+      for (const double x : a) EXPECT_TRUE(std::isfinite(x) && x != 99.0) << name << "/" << mode;
+    }
+  }
+}
+
+TEST(Registry, NoiseChangesActionsReproduciblyBySeed) {
+  for (const std::string& name : reg::env_names()) {
+    auto env = reg::make_env(name);
+    ASSERT_TRUE(env.has_value());
+    auto d = (*env)->make_data(1);
+    (*env)->reset(d, 5);
+    auto act = [&](double sigma, std::uint64_t seed) {
+      auto e = reg::make_expert(name, reg::ExpertOptions{"", sigma});
+      EXPECT_TRUE(e.has_value());
+      (*e)->prepare(1, seed);
+      (*e)->begin_episode(0, (*env)->obs(d, 0));
+      std::vector<double> a(static_cast<std::size_t>((*env)->spec().act_dim));
+      (*e)->act(0, (*env)->obs(d, 0), a);
+      return a;
+    };
+    EXPECT_EQ(act(0.3, 1), act(0.3, 1)) << name;
+    EXPECT_NE(act(0.3, 1), act(0.3, 2)) << name;
+    EXPECT_NE(act(0.3, 1), act(0.0, 1)) << name;
+  }
+}
+
+TEST(Registry, AddedNoiseIsClippedToTheActionBox) {
+  class Zero final : public envs::Expert {
+    void prepare(int, std::uint64_t) override {}
+    void begin_episode(int, std::span<const double>) override {}
+    void act(int, std::span<const double>, std::span<double> a) override { std::fill(a.begin(), a.end(), 0.0); }
+  };
+  envs::EnvSpec spec;
+  spec.act_dim = 2;
+  spec.act_low = {-0.5, -1};
+  spec.act_high = {0.5, 1};
+  auto noisy = reg::add_action_noise(std::make_unique<Zero>(), spec, 10.0);
+  noisy->prepare(2, 9);
+  std::vector<double> a(2), b(2);
+  int clipped = 0;
+  for (int k = 0; k < 50; ++k) {
+    noisy->act(k % 2, {}, a);
+    EXPECT_LE(std::abs(a[0]), 0.5);
+    EXPECT_LE(std::abs(a[1]), 1.0);
+    clipped += std::abs(a[0]) == 0.5;
+  }
+  EXPECT_GT(clipped, 10);
+}
