@@ -1,2 +1,2 @@
 mimic_test(NAME test_learners_common SOURCES test_format.cpp test_stats.cpp test_config.cpp test_aliases.cpp
-  DEPS mimic.learners.common)
+  test_loops.cpp DEPS mimic.learners.common mimic.envs.api mimic.optim mimic.policies)
