@@ -1,0 +1,4 @@
+mimic_test(NAME test_envs_point_maze_golden
+  SOURCES test_point_maze_golden.cpp
+  DEPS mimic.core mimic.envs.api mimic.envs.point_maze
+  LABELS golden)
