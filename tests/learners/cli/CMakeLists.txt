@@ -1,5 +1,16 @@
 find_package(nlohmann_json 3.10 REQUIRED)
 mimic_test(NAME test_learners_cli
-  SOURCES test_json.cpp test_files.cpp test_serve.cpp
-  DEPS mimic.learners.cli mimic.envs.api mimic.core
+  SOURCES test_json.cpp test_files.cpp test_serve.cpp test_cli_binary.cpp test_cli_render.cpp
+  DEPS mimic.learners.cli mimic.envs.registry mimic.envs.api mimic.core
   LIBS nlohmann_json::nlohmann_json)
+# The binary tests run build/mimic itself.
+add_dependencies(test_learners_cli mimic)
+
+# The dependency-free Python client drives `mimic serve` for every env of the build (exit 77,
+# reported as skipped, while no env module is built). Skipped cleanly without python3.
+find_package(Python3 COMPONENTS Interpreter QUIET)
+if(Python3_Interpreter_FOUND)
+  add_test(NAME serve_python_client
+    COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/examples/serve_client.py --mimic $<TARGET_FILE:mimic> --self-test)
+  set_tests_properties(serve_python_client PROPERTIES LABELS unit SKIP_RETURN_CODE 77 TIMEOUT 300)
+endif()
