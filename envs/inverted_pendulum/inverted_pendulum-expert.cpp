@@ -5,6 +5,7 @@ module;
 #include <cstdint>
 #include <memory>
 #include <span>
+#include <utility>
 #include <vector>
 module mimic.envs.inverted_pendulum;
 import mimic.core;
@@ -23,6 +24,55 @@ Vec4 env_step(physics::bullet::Articulation& art, const Vec4& s, double u) {
   const double ctrl[2] = {u, 0.0};
   art.step(q, v, ctrl);
   return {q[0], q[1], v[0], v[1]};
+}
+
+Mat4 mul(const Mat4& x, const Mat4& y) {
+  Mat4 z{};
+  for (int r = 0; r < 4; ++r)
+    for (int c = 0; c < 4; ++c)
+      for (int k = 0; k < 4; ++k) z[r][c] += x[r][k] * y[k][c];
+  return z;
+}
+
+Mat4 add(const Mat4& x, const Mat4& y) {
+  Mat4 z{};
+  for (int r = 0; r < 4; ++r)
+    for (int c = 0; c < 4; ++c) z[r][c] = x[r][c] + y[r][c];
+  return z;
+}
+
+Mat4 transpose(const Mat4& x) {
+  Mat4 z{};
+  for (int r = 0; r < 4; ++r)
+    for (int c = 0; c < 4; ++c) z[r][c] = x[c][r];
+  return z;
+}
+
+// Gauss-Jordan inverse with partial pivoting.
+Mat4 invert4(Mat4 m) {
+  Mat4 inv{};
+  for (int r = 0; r < 4; ++r) inv[r][r] = 1.0;
+  for (int c = 0; c < 4; ++c) {
+    int piv = c;
+    for (int r = c + 1; r < 4; ++r)
+      if (std::abs(m[r][c]) > std::abs(m[piv][c])) piv = r;
+    std::swap(m[c], m[piv]);
+    std::swap(inv[c], inv[piv]);
+    const double d = 1.0 / m[c][c];
+    for (int k = 0; k < 4; ++k) {
+      m[c][k] *= d;
+      inv[c][k] *= d;
+    }
+    for (int r = 0; r < 4; ++r) {
+      if (r == c) continue;
+      const double f = m[r][c];
+      for (int k = 0; k < 4; ++k) {
+        m[r][k] -= f * m[c][k];
+        inv[r][k] -= f * inv[c][k];
+      }
+    }
+  }
+  return inv;
 }
 
 }  // namespace
@@ -59,38 +109,69 @@ Lqr::Lqr(const LqrOptions& options) : options_(options) {
     const Vec4 fp = env_step(art, equilibrium_, eps), fm = env_step(art, equilibrium_, -eps);
     for (int r = 0; r < 4; ++r) b[r] = (fp[r] - fm[r]) / (2.0 * eps);
   }
-  // Discrete Riccati equation by fixed-point iteration:
-  // P = Q + A'PA - A'PB (R + B'PB)^-1 B'PA.
-  Mat4 p{};
-  for (int k = 0; k < 4; ++k) p[k][k] = options.q[k];
-  for (int it = 0; it < 100000; ++it) {
-    Vec4 pb{};  // P B
-    for (int r = 0; r < 4; ++r)
-      for (int k = 0; k < 4; ++k) pb[r] += p[r][k] * b[k];
-    double s = options.r;
-    for (int k = 0; k < 4; ++k) s += b[k] * pb[k];
-    Vec4 bpa{};  // B'PA
-    for (int c = 0; c < 4; ++c)
-      for (int k = 0; k < 4; ++k) bpa[c] += pb[k] * a[k][c];
-    Mat4 pa{};  // P A
-    for (int r = 0; r < 4; ++r)
-      for (int c = 0; c < 4; ++c)
-        for (int k = 0; k < 4; ++k) pa[r][c] += p[r][k] * a[k][c];
-    Mat4 next{};
+  // Discrete Riccati equation P = Q + A'PA - A'PB (R + B'PB)^-1 B'PA by the structure-
+  // preserving doubling algorithm: quadratic convergence. (The plain Riccati recursion creeps
+  // towards P along the cart's near-unit modes and then diverges on round-off at the pole's
+  // unstable rate.)
+  Mat4 ak = a, gk{}, hk{};
+  for (int r = 0; r < 4; ++r) {
+    hk[r][r] = options.q[r];
+    for (int c = 0; c < 4; ++c) gk[r][c] = b[r] * b[c] / options.r;
+  }
+  for (int it = 0; it < 100; ++it) {
+    Mat4 w{};  // (I + G H)^-1
+    {
+      Mat4 m{};
+      for (int r = 0; r < 4; ++r)
+        for (int c = 0; c < 4; ++c) {
+          m[r][c] = r == c ? 1.0 : 0.0;
+          for (int k = 0; k < 4; ++k) m[r][c] += gk[r][k] * hk[k][c];
+        }
+      w = invert4(m);
+    }
+    const Mat4 wa = mul(w, ak);                      // (I + GH)^-1 A
+    const Mat4 a_next = mul(ak, wa);                 // A (I + GH)^-1 A
+    const Mat4 g_next = add(gk, mul(mul(ak, mul(w, gk)), transpose(ak)));
+    const Mat4 h_next = add(hk, mul(mul(transpose(ak), hk), wa));
     double change = 0.0, scale = 0.0;
     for (int r = 0; r < 4; ++r)
       for (int c = 0; c < 4; ++c) {
-        double v = (r == c ? options.q[r] : 0.0) - bpa[r] * bpa[c] / s;
-        for (int k = 0; k < 4; ++k) v += a[k][r] * pa[k][c];
-        next[r][c] = v;
-        change = std::max(change, std::abs(v - p[r][c]));
-        scale = std::max(scale, std::abs(v));
+        change = std::max(change, std::abs(h_next[r][c] - hk[r][c]));
+        scale = std::max(scale, std::abs(h_next[r][c]));
       }
-    p = next;
-    for (int c = 0; c < 4; ++c) gain_[c] = bpa[c] / s;
-    if (change <= 1e-13 * scale) break;
+    ak = a_next;
+    gk = g_next;
+    hk = h_next;
+    if (change <= 1e-14 * scale) break;
+  }
+  // K = (R + B'PB)^-1 B'PA.
+  Vec4 pb{};
+  for (int r = 0; r < 4; ++r)
+    for (int k = 0; k < 4; ++k) pb[r] += hk[r][k] * b[k];
+  double s = options.r;
+  for (int k = 0; k < 4; ++k) s += b[k] * pb[k];
+  for (int c = 0; c < 4; ++c) {
+    double v = 0.0;
+    for (int k = 0; k < 4; ++k) v += pb[k] * a[k][c];
+    gain_[c] = v / s;
   }
   for (const double k : gain_) core::check(std::isfinite(k), "inverted-pendulum LQR: Riccati iteration diverged");
+  // The closed loop A - B K must be stable: 2000 steps shrink every initial state.
+  for (int c = 0; c < 4; ++c) {
+    Vec4 s{};
+    s[c] = 1.0;
+    for (int t = 0; t < 2000; ++t) {
+      const double u = -(gain_[0] * s[0] + gain_[1] * s[1] + gain_[2] * s[2] + gain_[3] * s[3]);
+      Vec4 next{};
+      for (int r = 0; r < 4; ++r) {
+        next[r] = b[r] * u;
+        for (int k = 0; k < 4; ++k) next[r] += a[r][k] * s[k];
+      }
+      s = next;
+    }
+    core::check(std::abs(s[0]) + std::abs(s[1]) + std::abs(s[2]) + std::abs(s[3]) < 1e-6,
+                "inverted-pendulum LQR: the closed loop is not stable (check the weights)");
+  }
 }
 
 void Lqr::prepare(int n_envs, std::uint64_t seed) {

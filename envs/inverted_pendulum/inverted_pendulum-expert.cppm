@@ -22,7 +22,7 @@ struct LqrOptions {
 /// Discrete-time LQR for InvertedPendulum. At construction it finds the true equilibrium (the
 /// pole's 1 mm offset tilts it to theta ~ -1.7e-3), linearises the env's own one-step map (RK4,
 /// Bullet dynamics) there by central differences, and solves the discrete Riccati equation by
-/// fixed-point iteration. act: u = clip(-K (obs - s_eq) + noise, -3, 3).
+/// the doubling algorithm (then checks the closed loop is stable). act: u = clip(-K (obs - s_eq) + noise, -3, 3).
 class Lqr final : public Expert {
  public:
   /// Builds the controller (linearisation and Riccati solve happen here).
