@@ -2,3 +2,6 @@ mimic_test(NAME test_envs_point_maze_golden
   SOURCES test_point_maze_golden.cpp
   DEPS mimic.core mimic.envs.api mimic.envs.point_maze
   LABELS golden)
+mimic_test(NAME test_envs_point_maze
+  SOURCES test_point_maze_maze.cpp test_point_maze_env.cpp
+  DEPS mimic.core mimic.envs.api mimic.envs.point_maze)

@@ -1,0 +1,389 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <limits>
+#include <memory>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "maze_test_util.h"
+import mimic.core;
+import mimic.envs.api;
+import mimic.envs.point_maze;
+
+namespace pm = mimic::envs::point_maze;
+using mimic::envs::EnvData;
+
+namespace {
+
+pm::PointMazeOptions opts(pm::MazeId id) {
+  pm::PointMazeOptions o;
+  o.maze = id;
+  return o;
+}
+
+bool same_bits(std::span<const double> a, std::span<const double> b) {
+  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
+}
+
+// Strong random actions (beyond the clip half the time) so the balls hit walls often.
+void actions_for(mimic::core::Rng& rng, std::vector<double>& a) {
+  for (double& v : a) v = 3.0 * rng.uniform() - 1.5;
+}
+
+}  // namespace
+
+TEST(PointMazeEnv, SpecsFollowTheOriginals) {
+  for (auto [id, cap] : {std::pair{pm::MazeId::umaze, 300}, std::pair{pm::MazeId::open, 300},
+                         std::pair{pm::MazeId::medium, 600}, std::pair{pm::MazeId::large, 800}}) {
+    pm::PointMazeEnv env(opts(id));
+    EXPECT_EQ(env.spec().obs_dim, 8);
+    EXPECT_EQ(env.spec().act_dim, 2);
+    EXPECT_EQ(env.spec().nq, 2);
+    EXPECT_EQ(env.spec().aux_dim, 2);
+    EXPECT_EQ(env.spec().max_steps, cap);
+    EXPECT_EQ(env.spec().dt, 0.01);
+    EXPECT_EQ(env.spec().act_low, (std::vector<double>{-1, -1}));
+    EXPECT_EQ(env.spec().name, "pointmaze-" + std::string(pm::maze_name(id)));
+  }
+  pm::PointMazeEnv course(pm::CourseOptions{});
+  EXPECT_EQ(course.spec().name, "pointmaze-course");
+  EXPECT_EQ(course.spec().obs_dim, 4);
+  EXPECT_EQ(course.spec().max_steps, 300);
+  for (const std::string& name : pm::point_maze_env_names()) {
+    auto env = pm::make_point_maze_env(name);
+    ASSERT_TRUE(env.has_value()) << name;
+    EXPECT_EQ((*env)->spec().name, name);
+  }
+  const auto bad = pm::make_point_maze_env("pointmaze-huge");
+  ASSERT_FALSE(bad.has_value());
+  EXPECT_NE(bad.error().message.find("pointmaze-umaze"), std::string::npos);  // lists the valid names
+}
+
+// Goal and start: a candidate centre + U(±0.25) per axis, start centre > 0.5 from the noisy goal.
+TEST(PointMazeEnv, ResetDistributionsMatchGymnasiumRobotics) {
+  for (pm::MazeId id : {pm::MazeId::umaze, pm::MazeId::open, pm::MazeId::medium, pm::MazeId::large}) {
+    pm::PointMazeEnv env(opts(id));
+    const pm::MazeMap& m = env.maze();
+    const int n = 4000;
+    auto d = env.make_data(n);
+    env.reset(d, 99);
+    std::vector<int> goal_cells(m.rows() * m.cols(), 0);
+    double sum[4] = {0, 0, 0, 0}, sq[4] = {0, 0, 0, 0};
+    for (int i = 0; i < n; ++i) {
+      const pm::Xy g = env.goal(d, i), s{d.qpos[2 * i], d.qpos[2 * i + 1]};
+      const pm::Cell gc = m.cell_of(g), sc = m.cell_of(s);
+      ASSERT_FALSE(m.is_wall(gc));
+      ASSERT_FALSE(m.is_wall(sc));
+      const pm::Xy gcen = m.cell_center(gc), scen = m.cell_center(sc);
+      const double off[4] = {g.x - gcen.x, g.y - gcen.y, s.x - scen.x, s.y - scen.y};
+      for (int k = 0; k < 4; ++k) {
+        ASSERT_LE(std::abs(off[k]), 0.25 + 1e-7);
+        sum[k] += off[k];
+        sq[k] += off[k] * off[k];
+      }
+      EXPECT_GT(std::hypot(scen.x - g.x, scen.y - g.y), 0.5);
+      EXPECT_EQ(d.qvel[2 * i], 0.0);
+      EXPECT_EQ(d.qvel[2 * i + 1], 0.0);
+      // The observation is the documented flattening of the dict.
+      const auto o = env.obs(d, i);
+      EXPECT_EQ(o[0], s.x);
+      EXPECT_EQ(o[4], s.x);
+      EXPECT_EQ(o[5], s.y);
+      EXPECT_EQ(o[6], g.x);
+      EXPECT_EQ(o[7], g.y);
+      EXPECT_EQ(d.elapsed[i], 0);
+      goal_cells[gc.row * m.cols() + gc.col] += 1;
+    }
+    for (int k = 0; k < 4; ++k) {
+      const double mean = sum[k] / n, var = sq[k] / n - mean * mean;
+      EXPECT_NEAR(mean, 0.0, 0.02) << pm::maze_name(id) << " noise " << k;
+      EXPECT_NEAR(var, 0.25 / 12.0, 0.0035) << pm::maze_name(id) << " noise " << k;  // (0.5)²/12
+    }
+    // The goal index is uniform over the candidates.
+    const double expected = static_cast<double>(n) / m.goal_candidates().size();
+    for (const pm::Xy c : m.goal_candidates()) {
+      const int count = goal_cells[m.cell_of(c).row * m.cols() + m.cell_of(c).col];
+      EXPECT_NEAR(count, expected, 5.0 * std::sqrt(expected)) << pm::maze_name(id);
+    }
+  }
+}
+
+TEST(PointMazeEnv, CourseResetIsTheFixedGoalAndTheNoisyStart) {
+  pm::PointMazeEnv env(pm::CourseOptions{});
+  const int n = 4000;
+  auto d = env.make_data(n);
+  env.reset(d, 5);
+  int row5 = 0;
+  for (int i = 0; i < n; ++i) {
+    EXPECT_EQ(env.goal(d, i).x, -2.0);
+    EXPECT_EQ(env.goal(d, i).y, 2.0);
+    const double x = d.qpos[2 * i], y = d.qpos[2 * i + 1];
+    ASSERT_LE(std::abs(x + 0.5), 0.25 + 1e-7);
+    ASSERT_LE(std::abs(y + 2.0), 0.25 + 1e-7);
+    const pm::Cell c = env.maze().cell_of({x, y});
+    ASSERT_TRUE(c == (pm::Cell{5, 3}) || c == (pm::Cell{6, 3}));
+    row5 += c.row == 5;
+    EXPECT_FALSE(d.success[i]);
+    EXPECT_EQ(env.obs(d, i).size(), 4u);
+  }
+  EXPECT_NEAR(row5, n / 2, 5.0 * std::sqrt(n / 4.0));
+}
+
+TEST(PointMazeEnv, StepClipsActionAndVelocityThenIntegrates) {
+  pm::PointMazeEnv env(opts(pm::MazeId::open));
+  auto d = env.make_data(1);
+  env.reset(d, 0);
+  const std::vector<double> q = {0.0, 0.0}, v = {7.0, -9.0};
+  env.set_state(d, 0, q, v);
+  EXPECT_EQ(d.qvel[0], 7.0);  // set_state does not clip; step does
+  const std::vector<double> a = {5.0, -0.3};
+  env.step(d, a);
+  const double vx = (5.0 + 0.23873241463784298 * 1.0) / 1.0023873241463783;
+  const double vy = (-5.0 + 0.23873241463784298 * -0.3) / 1.0023873241463783;
+  EXPECT_NEAR(d.qvel[0], vx, 2e-6);
+  EXPECT_NEAR(d.qvel[1], vy, 2e-6);
+  EXPECT_NEAR(d.qpos[0], 0.01 * vx, 1e-7);
+  EXPECT_NEAR(d.qpos[1], 0.01 * vy, 1e-7);
+  EXPECT_GT(d.qvel[0], 5.0);  // observed speed can exceed the clip
+}
+
+TEST(PointMazeEnv, SparseAndDenseRewardsAndSuccess) {
+  for (pm::RewardType type : {pm::RewardType::sparse, pm::RewardType::dense}) {
+    pm::PointMazeOptions o = opts(pm::MazeId::open);
+    o.reward_type = type;
+    pm::PointMazeEnv env(o);
+    auto d = env.make_data(1);
+    env.reset(d, 0);
+    const std::vector<double> q = {0.0, 0.0}, v = {0.0, 0.0}, goal = {0.3, 0.0};
+    env.set_state(d, 0, q, v, goal);
+    const std::vector<double> a = {0.0, 0.0};
+    env.step(d, a);
+    EXPECT_NEAR(d.distance[0], 0.3, 1e-12);
+    EXPECT_TRUE(d.success[0]);
+    EXPECT_EQ(d.reward_terms[0], 1.0);
+    EXPECT_NEAR(d.reward_terms[1], std::exp(-0.3), 1e-12);
+    EXPECT_EQ(d.reward[0], type == pm::RewardType::sparse ? 1.0 : d.reward_terms[1]);
+    EXPECT_FALSE(d.terminated[0]);  // continuing task by default
+    const std::vector<double> far = {1.0, 0.0};
+    env.set_state(d, 0, q, v, far);
+    env.step(d, a);
+    EXPECT_FALSE(d.success[0]);
+    EXPECT_EQ(d.reward[0], type == pm::RewardType::sparse ? 0.0 : std::exp(-d.distance[0]));
+  }
+}
+
+TEST(PointMazeEnv, EpisodicTaskTerminatesOnSuccessContinuingTaskDoesNot) {
+  pm::PointMazeOptions o = opts(pm::MazeId::open);
+  o.continuing_task = false;
+  pm::PointMazeEnv env(o);
+  auto d = env.make_data(1);
+  env.reset(d, 0);
+  const std::vector<double> q = {0.0, 0.0}, v = {0.0, 0.0}, goal = {0.5, 0.0};
+  env.set_state(d, 0, q, v, goal);
+  const std::vector<double> a = {1.0, 0.0};
+  int steps = 0;
+  while (!d.terminated[0] && steps < 100) {
+    env.step(d, a);
+    ++steps;
+  }
+  EXPECT_TRUE(d.terminated[0]);
+  EXPECT_TRUE(d.success[0]);
+  EXPECT_LE(d.distance[0], 0.45);
+  EXPECT_GT(steps, 1);
+}
+
+// continuing_task + reset_target: a new goal > 0.45 from the ball; the step's desired_goal is stale.
+TEST(PointMazeEnv, ResetTargetDrawsANewGoalAndReturnsTheStaleOne) {
+  pm::PointMazeOptions o = opts(pm::MazeId::open);
+  o.reset_target = true;
+  pm::PointMazeEnv env(o);
+  auto d = env.make_data(1);
+  env.reset(d, 3);
+  const std::vector<double> q = {0.0, 0.0}, v = {0.0, 0.0}, goal = {0.1, 0.1};
+  env.set_state(d, 0, q, v, goal);
+  const std::vector<double> a = {0.0, 0.0};
+  env.step(d, a);
+  EXPECT_TRUE(d.success[0]);
+  EXPECT_EQ(d.reward[0], 1.0);
+  EXPECT_EQ(env.obs(d, 0)[6], 0.1);  // stale desired_goal in this step's observation
+  const pm::Xy g = env.goal(d, 0);
+  EXPECT_GT(std::hypot(g.x - d.qpos[0], g.y - d.qpos[1]), 0.45);
+  env.step(d, a);
+  EXPECT_EQ(env.obs(d, 0)[6], g.x);
+  // Without reset_target the goal never moves.
+  pm::PointMazeEnv keep(opts(pm::MazeId::open));
+  auto k = keep.make_data(1);
+  keep.reset(k, 3);
+  keep.set_state(k, 0, q, v, goal);
+  keep.step(k, a);
+  keep.step(k, a);
+  EXPECT_EQ(keep.goal(k, 0).x, 0.1);
+}
+
+TEST(PointMazeEnv, TruncatesAtTheCapAndAutoResets) {
+  pm::PointMazeEnv env(opts(pm::MazeId::umaze));
+  auto d = env.make_data(2);
+  d.auto_reset = true;
+  env.reset(d, 1);
+  std::vector<double> a(4, 0.0);
+  for (int t = 0; t < 299; ++t) env.step(d, a);
+  EXPECT_FALSE(d.truncated[0]);
+  const double before = d.qpos[0];
+  env.step(d, a);
+  EXPECT_TRUE(d.truncated[0]);
+  EXPECT_TRUE(d.truncated[1]);
+  EXPECT_EQ(d.elapsed[0], 0);
+  EXPECT_EQ(d.final_obs[0], before);
+  EXPECT_NE(d.qpos[0], before);  // a new start
+}
+
+TEST(PointMazeEnv, NonFiniteActionsAreFlaggedAndLeaveTheStateAlone) {
+  pm::PointMazeEnv env(opts(pm::MazeId::medium));
+  auto d = env.make_data(3), ref = env.make_data(3);
+  env.reset(d, 8);
+  env.reset(ref, 8);
+  std::vector<double> a = {0.5, 0.5, 0.5, 0.5, 0.5, 0.5};
+  env.step(d, a);
+  env.step(ref, a);
+  const std::vector<double> q1(d.qpos.begin() + 2, d.qpos.begin() + 4), o1(env.obs(d, 1).begin(), env.obs(d, 1).end());
+  for (double bad : {std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::infinity()}) {
+    std::vector<double> b = {0.2, -0.4, bad, 0.0, -0.7, 0.1};
+    std::vector<double> good = {0.2, -0.4, 0.0, 0.0, -0.7, 0.1};
+    env.step(d, b);
+    env.step(ref, good);
+    EXPECT_TRUE(d.invalid[1]);
+    EXPECT_TRUE(d.terminated[1]);
+    EXPECT_EQ(d.reward[1], 0.0);
+    EXPECT_TRUE(same_bits(std::span(d.qpos).subspan(2, 2), q1));
+    EXPECT_TRUE(same_bits(env.obs(d, 1), o1));
+    // The other envs step exactly as they would have.
+    EXPECT_FALSE(d.invalid[0]);
+    EXPECT_TRUE(same_bits(env.obs(d, 0), env.obs(ref, 0)));
+    EXPECT_TRUE(same_bits(env.obs(d, 2), env.obs(ref, 2)));
+  }
+  // Huge finite actions are just clipped.
+  std::vector<double> huge = {1e300, -1e300, 1.0, -1.0, 0.0, 0.0}, unit = {1.0, -1.0, 1.0, -1.0, 0.0, 0.0};
+  env.reset(d, 2);
+  env.reset(ref, 2);
+  env.step(d, huge);
+  env.step(ref, unit);
+  EXPECT_TRUE(same_bits(d.obs, ref.obs));
+}
+
+TEST(PointMazeEnvDeathTest, SetStateChecksSizes) {
+  pm::PointMazeEnv env(opts(pm::MazeId::umaze));
+  auto d = env.make_data(1);
+  env.reset(d, 0);
+  const std::vector<double> three = {0, 0, 0}, two = {0, 0};
+  EXPECT_DEATH(env.set_state(d, 0, three, two), "qpos and qvel must have 2 values");
+  EXPECT_DEATH(env.set_state(d, 0, two, two, three), "aux");
+  EXPECT_DEATH(env.set_state(d, 1, two, two), "out of range");
+}
+
+// Env i of a batch is bitwise the env alone, seeded with the batch's stream i.
+TEST(PointMazeEnv, BatchIsBitwiseTheEnvsAlone) {
+  for (pm::MazeId id : {pm::MazeId::umaze, pm::MazeId::medium, pm::MazeId::large}) {
+    pm::PointMazeEnv env(opts(id));
+    const int n = 12, steps = 700;
+    auto batch = env.make_data(n);
+    batch.auto_reset = true;
+    env.reset(batch, 2024);
+    std::vector<EnvData> alone;
+    for (int i = 0; i < n; ++i) {
+      alone.push_back(env.make_data(1));
+      alone.back().auto_reset = true;
+      alone.back().rng[0] = mimic::core::Rng(2024).split(static_cast<std::uint64_t>(i)).state();
+      env.reset_env(alone.back(), 0);
+    }
+    mimic::core::Rng rng(1);
+    std::vector<double> a(2 * n);
+    for (int t = 0; t < steps; ++t) {
+      actions_for(rng, a);
+      env.step(batch, a);
+      for (int i = 0; i < n; ++i) {
+        env.step(alone[i], std::span<const double>(a).subspan(2 * i, 2));
+        ASSERT_TRUE(same_bits(env.obs(batch, i), env.obs(alone[i], 0))) << "env " << i << " step " << t;
+        ASSERT_EQ(batch.reward[i], alone[i].reward[0]);
+        ASSERT_EQ(batch.truncated[i], alone[i].truncated[0]);
+      }
+    }
+  }
+}
+
+// EnvData is a complete snapshot: a copy continues bitwise like the original, even with other
+// data stepped in between (the Box2D worlds are only a cache), and set_state from recorded
+// qpos/qvel replays a trajectory exactly, wall contacts included.
+TEST(PointMazeEnv, SnapshotsAndSetStateReplayExactly) {
+  pm::PointMazeEnv env(opts(pm::MazeId::medium));
+  auto d = env.make_data(4);
+  env.reset(d, 77);
+  mimic::core::Rng rng(3);
+  std::vector<double> a(8);
+  for (int t = 0; t < 150; ++t) {
+    actions_for(rng, a);
+    env.step(d, a);
+  }
+  EnvData copy = d;
+  auto other = env.make_data(4);
+  env.reset(other, 1);
+  std::vector<std::vector<double>> recorded_actions;
+  std::vector<std::vector<double>> recorded_qpos;
+  const std::vector<double> q0 = d.qpos, v0 = d.qvel, g0 = d.aux;
+  for (int t = 0; t < 300; ++t) {
+    actions_for(rng, a);
+    recorded_actions.push_back(a);
+    env.step(d, a);
+    env.step(other, a);  // thrash the worlds' cache
+    env.step(copy, a);
+    recorded_qpos.push_back(d.qpos);
+    ASSERT_TRUE(same_bits(d.obs, copy.obs)) << "step " << t;
+  }
+  auto replay = env.make_data(4);
+  env.reset(replay, 555);
+  for (int i = 0; i < 4; ++i) {
+    env.set_state(replay, i, std::span(q0).subspan(2 * i, 2), std::span(v0).subspan(2 * i, 2),
+                  std::span(g0).subspan(2 * i, 2));
+  }
+  for (int t = 0; t < 300; ++t) {
+    env.step(replay, recorded_actions[t]);
+    ASSERT_TRUE(same_bits(replay.qpos, recorded_qpos[t])) << "step " << t;
+  }
+}
+
+namespace {
+
+std::uint64_t trajectory_hash(std::uint64_t seed) {
+  pm::PointMazeEnv env(opts(pm::MazeId::large));
+  auto d = env.make_data(8);
+  d.auto_reset = true;
+  env.reset(d, seed);
+  mimic::core::Rng rng(seed + 1);
+  std::vector<double> a(16);
+  mimic::core::Hasher h;
+  for (int t = 0; t < 1000; ++t) {
+    actions_for(rng, a);
+    env.step(d, a);
+    h.update(std::span<const double>(d.obs));
+    h.update(std::span<const double>(d.reward));
+    h.update(std::span<const double>(d.aux));
+  }
+  return h.digest();
+}
+
+}  // namespace
+
+TEST(PointMazeEnv, DeterminismHashHelper) {
+  if (!mazetest::is_hash_child()) GTEST_SKIP() << "runs as the child of SameSeedSameHashInTwoProcesses";
+  std::printf("HASH=%llu\n", static_cast<unsigned long long>(trajectory_hash(42)));
+}
+
+TEST(PointMazeEnv, SameSeedSameHashInTwoProcesses) {
+  const std::uint64_t here = trajectory_hash(42);
+  EXPECT_EQ(here, trajectory_hash(42));
+  EXPECT_NE(here, trajectory_hash(43));
+  EXPECT_EQ(mazetest::child_hash("PointMazeEnv.DeterminismHashHelper"), here);
+}
