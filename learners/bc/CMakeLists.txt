@@ -1,0 +1,4 @@
+mimic_module(NAME mimic.learners.bc
+  INTERFACES bc.cppm
+  SOURCES bc.cpp
+  DEPS mimic.core mimic.optim mimic.policies mimic.learners.common)

@@ -1,0 +1,54 @@
+module;
+#include <cstdint>
+#include <cstdio>
+#include <functional>
+#include <span>
+#include <vector>
+export module mimic.learners.reinforce;
+import mimic.core;
+import mimic.envs.api;
+import mimic.policies;
+import mimic.learners.common;
+
+export namespace mimic::learners::reinforce {
+
+/// REINFORCE with a learned state-value baseline (ALGORITHMS §7, 571 policy_gradient.py).
+struct ReinforceOptions {
+  int num_iters = 100;
+  int num_trajs = 100;           // trajectories per iteration
+  int episode_length = 200;      // step cap of each trajectory
+  double gamma = 0.99;
+  bool normalize_returns = true; // (G − mean)/(population std + 1e-9) over the whole batch
+  double lr = 1e-3;              // policy Adam
+  double baseline_lr = 1e-3;     // baseline Adam
+  int baseline_epochs = 5;
+  int baseline_batch_size = 64;  // N // 64 minibatches per epoch, remainder dropped
+  int log_every = 10;            // `Episode: …` line every N iterations (0 = none)
+  std::uint64_t seed = 0;        // iteration i's rollouts use streams derived from (seed, i)
+};
+
+/// Returns-to-go of one trajectory: G_{T−1} = r_{T−1}, G_t = r_t + γ·G_{t+1}.
+std::vector<double> returns_to_go(std::span<const double> rewards, double gamma);
+
+/// (G − mean)/(std + 1e-9) in place, with the population std (NumPy's default ddof 0).
+void normalize(std::span<double> values);
+
+/// Called after each iteration with the iteration, the batch's mean return, its longest path and
+/// the policy loss; an error stops training.
+using IterHook = std::function<core::Expected<void>(int iter, double mean_return, int max_length, double loss)>;
+
+/// Per-iteration mean returns and longest paths.
+struct ReinforceResult {
+  std::vector<double> mean_returns;  // (iterations)
+  std::vector<int> max_lengths;      // (iterations)
+};
+
+/// Trains the Gaussian `policy` (571 RLPolicy: no clamp, σ = exp(logσ)) with `baseline` (a
+/// deterministic MLP with act_dim 1, trained by MSE). Per iteration: sample num_trajs trajectories,
+/// log, compute normalised returns-to-go, fit the baseline (baseline_epochs × N // batch minibatches),
+/// then ONE policy step on −mean(log π(a|s)·(G − b(s))) over all N states, b from the updated baseline.
+core::Expected<ReinforceResult> train_reinforce(policies::Policy& policy, policies::Policy& baseline,
+                                                const envs::Env& env, const ReinforceOptions& options,
+                                                core::Rng& data_rng, std::FILE* out, const IterHook& hook = {});
+
+}  // namespace mimic::learners::reinforce
