@@ -1,0 +1,3 @@
+/// mimic.autodiff: a reverse-mode tape of coarse tensor ops whose values live in a rewindable arena.
+export module mimic.autodiff;
+export import :tape;
