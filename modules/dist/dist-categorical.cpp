@@ -11,15 +11,16 @@ namespace mimic::dist {
 
 namespace {
 void check_logits(std::size_t size, int batch, int k, const char* op) {
-  core::check(batch > 0 && k > 0, std::string(op) + ": batch and k must be positive");
-  core::check(size == static_cast<std::size_t>(batch) * k, std::string(op) + ": logits have " + std::to_string(size) +
-                                                               " floats, expected (" + std::to_string(batch) + " x " +
-                                                               std::to_string(k) + ")");
+  if (!(batch > 0 && k > 0)) [[unlikely]]
+    core::fail(std::string(op) + ": batch and k must be positive");
+  if (!(size == static_cast<std::size_t>(batch) * k)) [[unlikely]]
+    core::fail(std::string(op) + ": logits have " + std::to_string(size) + " floats, expected (" +
+               std::to_string(batch) + " x " + std::to_string(k) + ")");
 }
 void check_rows(std::size_t size, int batch, const char* what, const char* op) {
-  core::check(size == static_cast<std::size_t>(batch), std::string(op) + ": " + what + " has " +
-                                                            std::to_string(size) + " entries, expected (" +
-                                                            std::to_string(batch) + ")");
+  if (!(size == static_cast<std::size_t>(batch))) [[unlikely]]
+    core::fail(std::string(op) + ": " + what + " has " + std::to_string(size) + " entries, expected (" +
+               std::to_string(batch) + ")");
 }
 // Max-shifted logsumexp of one row, in double.
 double logsumexp(const float* row, int k) {
@@ -31,8 +32,8 @@ double logsumexp(const float* row, int k) {
   return mx + std::log(s);
 }
 void check_label(int label, int k, const char* op) {
-  core::check(label >= 0 && label < k, std::string(op) + ": label " + std::to_string(label) + " outside [0, " +
-                                           std::to_string(k) + ")");
+  if (!(label >= 0 && label < k)) [[unlikely]]
+    core::fail(std::string(op) + ": label " + std::to_string(label) + " outside [0, " + std::to_string(k) + ")");
 }
 }  // namespace
 

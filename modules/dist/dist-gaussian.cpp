@@ -14,13 +14,14 @@ namespace {
 constexpr double kHalfLog2Pi = 0.91893853320467274178;  // ½ ln 2π
 
 void check_view(const GaussianView& g, const char* op) {
-  core::check(g.mean != nullptr && g.log_std != nullptr && g.batch > 0 && g.dim > 0 && g.ld >= g.dim,
-              std::string(op) + ": invalid GaussianView");
+  if (!(g.mean != nullptr && g.log_std != nullptr && g.batch > 0 && g.dim > 0 && g.ld >= g.dim)) [[unlikely]]
+    core::fail(std::string(op) + ": invalid GaussianView");
 }
 
 void check_size(std::size_t got, std::size_t want, const char* what, const char* op, int batch, int cols) {
-  core::check(got == want, std::string(op) + ": " + what + " has " + std::to_string(got) + " floats, expected (" +
-                               std::to_string(batch) + " x " + std::to_string(cols) + ")");
+  if (!(got == want)) [[unlikely]]
+    core::fail(std::string(op) + ": " + what + " has " + std::to_string(got) + " floats, expected (" +
+               std::to_string(batch) + " x " + std::to_string(cols) + ")");
 }
 
 float clamped(float ls, const GaussianConfig& c) {
@@ -98,7 +99,8 @@ void gaussian_entropy(std::span<float> entropy, const GaussianView& g, const Gau
 float gaussian_nll_forward_backward(std::span<float> d_out, std::span<const float> out, std::span<const float> actions,
                                     int batch, int dim, const GaussianConfig& config) {
   const char* op = "gaussian_nll_forward_backward";
-  core::check(batch > 0 && dim > 0, std::string(op) + ": batch and dim must be positive");
+  if (!(batch > 0 && dim > 0)) [[unlikely]]
+    core::fail(std::string(op) + ": batch and dim must be positive");
   check_size(out.size(), static_cast<std::size_t>(batch) * 2 * dim, "out", op, batch, 2 * dim);
   check_size(actions.size(), static_cast<std::size_t>(batch) * dim, "actions", op, batch, dim);
   check_size(d_out.size(), static_cast<std::size_t>(batch) * 2 * dim, "d_out", op, batch, 2 * dim);

@@ -19,13 +19,14 @@ void init_constant(std::span<float> values, float value) {
 namespace {
 void check_rank(const ParamSet& params, ParamId id, std::size_t rank, const char* op) {
   const ParamInfo& i = params.info(id);
-  core::check(i.shape.size() == rank, std::string(op) + ": parameter '" + i.name + "' has rank " +
-                                          std::to_string(i.shape.size()) + ", expected " + std::to_string(rank));
+  if (!(i.shape.size() == rank)) [[unlikely]]
+    core::fail(std::string(op) + ": parameter '" + i.name + "' has rank " + std::to_string(i.shape.size()) +
+               ", expected " + std::to_string(rank));
 }
 void check_bias(const ParamSet& params, ParamId bias, int n, const char* op) {
   const ParamInfo& i = params.info(bias);
-  core::check(i.shape.size() == 1 && i.shape[0] == n, std::string(op) + ": bias '" + i.name + "' must have shape [" +
-                                                          std::to_string(n) + "]");
+  if (!(i.shape.size() == 1 && i.shape[0] == n)) [[unlikely]]
+    core::fail(std::string(op) + ": bias '" + i.name + "' must have shape [" + std::to_string(n) + "]");
 }
 }  // namespace
 

@@ -1,6 +1,9 @@
 module;
 #include <cmath>
 #include <cstring>
+#if defined(__AVX2__)
+#include <immintrin.h>
+#endif
 module mimic.nn;
 
 import mimic.core;
@@ -10,21 +13,80 @@ namespace mimic::nn {
 
 using tensor::Trans;
 
+namespace {
+constexpr int kTransposeMinBatch = 16;
+
+#if defined(__AVX2__)
+// dst (8 x 8, row stride ld_dst) = transpose of src (8 x 8, row stride ld_src): the classic
+// unpack / shuffle / permute2f128 sequence.
+inline void transpose8x8(float* dst, long ld_dst, const float* src, long ld_src) {
+  __m256 r[8], t[8], u[8];
+  for (int k = 0; k < 8; ++k) r[k] = _mm256_loadu_ps(src + k * ld_src);
+  for (int k = 0; k < 8; k += 2) {
+    t[k] = _mm256_unpacklo_ps(r[k], r[k + 1]);
+    t[k + 1] = _mm256_unpackhi_ps(r[k], r[k + 1]);
+  }
+  for (int k = 0; k < 8; k += 4) {
+    u[k] = _mm256_shuffle_ps(t[k], t[k + 2], _MM_SHUFFLE(1, 0, 1, 0));
+    u[k + 1] = _mm256_shuffle_ps(t[k], t[k + 2], _MM_SHUFFLE(3, 2, 3, 2));
+    u[k + 2] = _mm256_shuffle_ps(t[k + 1], t[k + 3], _MM_SHUFFLE(1, 0, 1, 0));
+    u[k + 3] = _mm256_shuffle_ps(t[k + 1], t[k + 3], _MM_SHUFFLE(3, 2, 3, 2));
+  }
+  for (int k = 0; k < 4; ++k) {
+    _mm256_storeu_ps(dst + k * ld_dst, _mm256_permute2f128_ps(u[k], u[k + 4], 0x20));
+    _mm256_storeu_ps(dst + (k + 4) * ld_dst, _mm256_permute2f128_ps(u[k], u[k + 4], 0x31));
+  }
+}
+#endif
+}  // namespace
+
 const char* activation_name(Activation a) {
   switch (a) {
-    case Activation::none: return "none";
-    case Activation::relu: return "relu";
-    case Activation::tanh: return "tanh";
-    case Activation::mish: return "mish";
+    case Activation::none:
+      return "none";
+    case Activation::relu:
+      return "relu";
+    case Activation::tanh:
+      return "tanh";
+    case Activation::mish:
+      return "mish";
   }
   return "?";
 }
 
-void linear_forward(float* out, const float* inp, const float* weight, const float* bias, int B, int in, int out_dim) {
+void linear_forward(float* out, const float* inp, const float* weight, const float* bias, int B, int in, int out_dim,
+                    float* weight_t) {
   if (bias != nullptr) {
     for (int b = 0; b < B; ++b) std::memcpy(out + static_cast<long>(b) * out_dim, bias, sizeof(float) * out_dim);
   }
-  tensor::gemm(Trans::no, Trans::yes, B, out_dim, in, 1.0f, inp, in, weight, in, bias ? 1.0f : 0.0f, out, out_dim);
+  const float beta = bias ? 1.0f : 0.0f;
+  // X·Wᵀ with W (out x in) row-major is the one awkward layout; transposing W once with 8 x 8 SIMD
+  // blocks and running the unit-stride GEMM beats packing inside the GEMM from batch ~16 up.
+  if (weight_t != nullptr && B >= kTransposeMinBatch && out_dim >= 16) {
+    // A padded row stride: with a power-of-two stride the 8 rows each block writes share 4 L1 sets.
+    const int ld = transpose_ld(out_dim);
+    transpose(weight_t, ld, weight, out_dim, in);
+    tensor::gemm(Trans::no, Trans::no, B, out_dim, in, 1.0f, inp, in, weight_t, ld, beta, out, out_dim);
+    return;
+  }
+  tensor::gemm(Trans::no, Trans::yes, B, out_dim, in, 1.0f, inp, in, weight, in, beta, out, out_dim);
+}
+
+int transpose_ld(int rows) { return rows % 16 == 0 ? rows + 16 : rows; }
+
+void transpose(float* dst, int ld_dst, const float* src, int rows, int cols) {
+  const long ld = ld_dst;
+  int i = 0;
+#if defined(__AVX2__)
+  for (; i + 8 <= rows; i += 8) {
+    int j = 0;
+    for (; j + 8 <= cols; j += 8) transpose8x8(dst + j * ld + i, ld, src + static_cast<long>(i) * cols + j, cols);
+    for (; j < cols; ++j)
+      for (int r = i; r < i + 8; ++r) dst[j * ld + r] = src[static_cast<long>(r) * cols + j];
+  }
+#endif
+  for (; i < rows; ++i)
+    for (int j = 0; j < cols; ++j) dst[j * ld + i] = src[static_cast<long>(i) * cols + j];
 }
 
 void linear_backward(float* dinp, float* dweight, float* dbias, const float* dout, const float* inp,

@@ -13,8 +13,15 @@ const char* activation_name(Activation a);
 // llm.c-style kernels: outputs first, d-prefixed gradients, raw row-major buffers. They never
 // allocate. Shapes: B = batch rows, `in`/`out` feature widths; weights are PyTorch's (out x in).
 
-/// out (B x out) = inp (B x in) · weightᵀ + bias. `bias` may be null.
-void linear_forward(float* out, const float* inp, const float* weight, const float* bias, int B, int in, int out_dim);
+/// out (B x out) = inp (B x in) · weightᵀ + bias. `bias` may be null. `weight_t` (in x transpose_ld(out) floats,
+/// or null) is scratch for a transposed copy of the weight, used on the fast path for larger batches.
+void linear_forward(float* out, const float* inp, const float* weight, const float* bias, int B, int in, int out_dim,
+                    float* weight_t = nullptr);
+
+/// dst (cols x rows, row stride ld_dst ≥ rows) = transpose of src (rows x cols, dense), row-major.
+void transpose(float* dst, int ld_dst, const float* src, int rows, int cols);
+/// The row stride linear_forward uses for a transposed weight with `rows` = out: padded off powers of two.
+int transpose_ld(int rows);
 
 /// dweight (out x in) += doutᵀ·inp; dbias (out) += column sums of dout (skipped when null);
 /// dinp (B x in) += dout·weight, or = when `accumulate_dinp` is false; skipped when dinp is null.

@@ -13,8 +13,9 @@ import mimic.core;
 namespace mimic::nn {
 
 LinearLayer add_linear(ParamSet& params, std::string_view prefix, int in, int out) {
-  core::check(in > 0 && out > 0, "add_linear: '" + std::string(prefix) + "' needs positive sizes, got in " +
-                                     std::to_string(in) + ", out " + std::to_string(out));
+  if (!(in > 0 && out > 0)) [[unlikely]]
+    core::fail("add_linear: '" + std::string(prefix) + "' needs positive sizes, got in " + std::to_string(in) +
+               ", out " + std::to_string(out));
   LinearLayer l;
   l.in = in;
   l.out = out;
@@ -24,10 +25,10 @@ LinearLayer add_linear(ParamSet& params, std::string_view prefix, int in, int ou
 }
 
 Mlp add_mlp(ParamSet& params, std::string_view prefix, const MlpSpec& spec) {
-  core::check(spec.in > 0 && spec.out > 0 && spec.depth >= 0 && (spec.depth == 0 || spec.hidden > 0),
-              "add_mlp: bad spec for '" + std::string(prefix) + "' (in " + std::to_string(spec.in) + ", hidden " +
-                  std::to_string(spec.hidden) + ", out " + std::to_string(spec.out) + ", depth " +
-                  std::to_string(spec.depth) + ")");
+  if (!(spec.in > 0 && spec.out > 0 && spec.depth >= 0 && (spec.depth == 0 || spec.hidden > 0))) [[unlikely]]
+    core::fail("add_mlp: bad spec for '" + std::string(prefix) + "' (in " + std::to_string(spec.in) + ", hidden " +
+               std::to_string(spec.hidden) + ", out " + std::to_string(spec.out) + ", depth " +
+               std::to_string(spec.depth) + ")");
   Mlp m;
   m.spec = spec;
   for (int l = 0; l <= spec.depth; ++l) {
@@ -53,6 +54,10 @@ MlpWorkspace::MlpWorkspace(const Mlp& mlp, int max_batch_rows) : max_batch(max_b
     widest = std::max({widest, l.in, l.out});
   }
   for (auto& d : dbuf) d = std::make_unique<float[]>(static_cast<std::size_t>(max_batch_rows) * widest);
+  std::size_t largest = 0;
+  for (const LinearLayer& l : mlp.layers)
+    largest = std::max(largest, static_cast<std::size_t>(l.in) * transpose_ld(l.out));
+  weight_t = std::make_unique<float[]>(largest);
 }
 
 namespace {
@@ -62,13 +67,14 @@ Activation layer_activation(const Mlp& mlp, std::size_t l) {
 }
 
 void check_batch(const Mlp& mlp, const MlpWorkspace& ws, std::size_t x_size, int batch, const char* op) {
-  core::check(batch > 0 && batch <= ws.max_batch, std::string(op) + ": batch " + std::to_string(batch) +
-                                                      " outside [1, " + std::to_string(ws.max_batch) +
-                                                      "] of the workspace");
-  core::check(x_size == static_cast<std::size_t>(batch) * mlp.spec.in,
-              std::string(op) + ": x has " + std::to_string(x_size) + " floats, expected (" + std::to_string(batch) +
-                  " x " + std::to_string(mlp.spec.in) + ")");
-  core::check(ws.pre.size() == mlp.layers.size(), std::string(op) + ": workspace was built for another MLP");
+  if (!(batch > 0 && batch <= ws.max_batch)) [[unlikely]]
+    core::fail(std::string(op) + ": batch " + std::to_string(batch) + " outside [1, " + std::to_string(ws.max_batch) +
+               "] of the workspace");
+  if (!(x_size == static_cast<std::size_t>(batch) * mlp.spec.in)) [[unlikely]]
+    core::fail(std::string(op) + ": x has " + std::to_string(x_size) + " floats, expected (" + std::to_string(batch) +
+               " x " + std::to_string(mlp.spec.in) + ")");
+  if (!(ws.pre.size() == mlp.layers.size())) [[unlikely]]
+    core::fail(std::string(op) + ": workspace was built for another MLP");
 }
 
 // Runs every layer; returns the last layer's post-activation buffer.
@@ -77,7 +83,8 @@ const float* run_forward(const Mlp& mlp, const ParamSet& params, const float* x,
   for (std::size_t l = 0; l < mlp.layers.size(); ++l) {
     const LinearLayer& L = mlp.layers[l];
     float* pre = ws.pre[l].get();
-    linear_forward(pre, h, params.values(L.weight).data(), params.values(L.bias).data(), batch, L.in, L.out);
+    linear_forward(pre, h, params.values(L.weight).data(), params.values(L.bias).data(), batch, L.in, L.out,
+                   ws.weight_t.get());
     const Activation act = layer_activation(mlp, l);
     if (act == Activation::none) {
       h = pre;
@@ -103,11 +110,12 @@ ForwardResult mlp_forward(const Mlp& mlp, const ParamSet& params, std::span<cons
 void mlp_backward(const Mlp& mlp, ParamSet& params, std::span<const float> x, std::span<const float> d_output,
                   int batch, MlpWorkspace& ws) {
   check_batch(mlp, ws, x.size(), batch, "mlp_backward");
-  core::check(ws.batch == batch, "mlp_backward: batch " + std::to_string(batch) + " differs from the last mlp_forward (" +
-                                     std::to_string(ws.batch) + ")");
-  core::check(d_output.size() == static_cast<std::size_t>(batch) * mlp.spec.out,
-              "mlp_backward: d_output has " + std::to_string(d_output.size()) + " floats, expected (" +
-                  std::to_string(batch) + " x " + std::to_string(mlp.spec.out) + ")");
+  if (!(ws.batch == batch)) [[unlikely]]
+    core::fail("mlp_backward: batch " + std::to_string(batch) + " differs from the last mlp_forward (" +
+               std::to_string(ws.batch) + ")");
+  if (!(d_output.size() == static_cast<std::size_t>(batch) * mlp.spec.out)) [[unlikely]]
+    core::fail("mlp_backward: d_output has " + std::to_string(d_output.size()) + " floats, expected (" +
+               std::to_string(batch) + " x " + std::to_string(mlp.spec.out) + ")");
   const float* d = d_output.data();
   int cur = 0;
   for (std::size_t li = mlp.layers.size(); li-- > 0;) {
@@ -119,9 +127,9 @@ void mlp_backward(const Mlp& mlp, ParamSet& params, std::span<const float> x, st
       activation_backward(act, buf, d, ws.pre[li].get(), ws.post[li].get(), batch * L.out);
       dpre = buf;
     }
-    const float* inp = li == 0 ? x.data()
-                               : (layer_activation(mlp, li - 1) == Activation::none ? ws.pre[li - 1].get()
-                                                                                    : ws.post[li - 1].get());
+    const float* inp =
+        li == 0 ? x.data()
+                : (layer_activation(mlp, li - 1) == Activation::none ? ws.pre[li - 1].get() : ws.post[li - 1].get());
     float* dinp = li == 0 ? nullptr : ws.dbuf[1 - cur].get();
     linear_backward(dinp, params.grads(L.weight).data(), params.grads(L.bias).data(), dpre, inp,
                     params.values(L.weight).data(), batch, L.in, L.out, /*accumulate_dinp=*/false);
@@ -134,9 +142,9 @@ bool mlp_infer(const Mlp& mlp, const ParamSet& params, std::span<const float> x,
                MlpWorkspace& ws) {
   check_batch(mlp, ws, x.size(), batch, "mlp_infer");
   const int n = batch * mlp.spec.out;
-  core::check(y.size() == static_cast<std::size_t>(n), "mlp_infer: y has " + std::to_string(y.size()) +
-                                                           " floats, expected (" + std::to_string(batch) + " x " +
-                                                           std::to_string(mlp.spec.out) + ")");
+  if (!(y.size() == static_cast<std::size_t>(n))) [[unlikely]]
+    core::fail("mlp_infer: y has " + std::to_string(y.size()) + " floats, expected (" + std::to_string(batch) + " x " +
+               std::to_string(mlp.spec.out) + ")");
   const float* out = run_forward(mlp, params, x.data(), batch, ws);
   std::memcpy(y.data(), out, sizeof(float) * n);
   ws.batch = 0;  // the activations no longer match a training forward

@@ -49,12 +49,15 @@ ParamSet& ParamSet::operator=(const ParamSet& other) {
 
 ParamId ParamSet::add(std::string_view name, std::span<const int> shape) {
   core::check(!name.empty(), "ParamSet::add: empty parameter name");
-  core::check(!find(name).has_value(), "ParamSet::add: duplicate parameter name '" + std::string(name) + "'");
-  core::check(!shape.empty(), "ParamSet::add: parameter '" + std::string(name) + "' has an empty shape");
+  if (!(!find(name).has_value())) [[unlikely]]
+    core::fail("ParamSet::add: duplicate parameter name '" + std::string(name) + "'");
+  if (!(!shape.empty())) [[unlikely]]
+    core::fail("ParamSet::add: parameter '" + std::string(name) + "' has an empty shape");
   std::size_t n = 1;
   for (int d : shape) {
-    core::check(d > 0, "ParamSet::add: parameter '" + std::string(name) + "' has a non-positive dimension in shape " +
-                           shape_text(shape));
+    if (!(d > 0)) [[unlikely]]
+      core::fail("ParamSet::add: parameter '" + std::string(name) + "' has a non-positive dimension in shape " +
+                 shape_text(shape));
     n *= static_cast<std::size_t>(d);
   }
   ParamInfo info;
@@ -118,12 +121,13 @@ void ParamSet::zero_grad() {
 }
 
 void ParamSet::copy_values_from(const ParamSet& other) {
-  core::check(other.infos_.size() == infos_.size(), "ParamSet::copy_values_from: " + std::to_string(infos_.size()) +
-                                                        " vs " + std::to_string(other.infos_.size()) + " parameters");
+  if (!(other.infos_.size() == infos_.size())) [[unlikely]]
+    core::fail("ParamSet::copy_values_from: " + std::to_string(infos_.size()) + " vs " +
+               std::to_string(other.infos_.size()) + " parameters");
   for (std::size_t i = 0; i < infos_.size(); ++i)
-    core::check(infos_[i].name == other.infos_[i].name && infos_[i].shape == other.infos_[i].shape,
-                "ParamSet::copy_values_from: parameter '" + infos_[i].name + "' " + shape_text(infos_[i].shape) +
-                    " vs '" + other.infos_[i].name + "' " + shape_text(other.infos_[i].shape));
+    if (!(infos_[i].name == other.infos_[i].name && infos_[i].shape == other.infos_[i].shape)) [[unlikely]]
+      core::fail("ParamSet::copy_values_from: parameter '" + infos_[i].name + "' " + shape_text(infos_[i].shape) +
+                 " vs '" + other.infos_[i].name + "' " + shape_text(other.infos_[i].shape));
   if (size_ > 0) std::memcpy(values_.get(), other.values_.get(), size_ * sizeof(float));
 }
 

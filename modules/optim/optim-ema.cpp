@@ -47,8 +47,9 @@ double Ema::next_decay() const {
 }
 
 double Ema::step(std::span<const float> params) {
-  core::check(params.size() == shadow_.size(), "Ema::step: params have " + std::to_string(params.size()) +
-                                                   " floats, the shadow " + std::to_string(shadow_.size()));
+  if (!(params.size() == shadow_.size())) [[unlikely]]
+    core::fail("Ema::step: params have " + std::to_string(params.size()) + " floats, the shadow " +
+               std::to_string(shadow_.size()));
   const double d = next_decay();
   ++n_;
   float* __restrict s = shadow_.data();
@@ -67,8 +68,9 @@ double Ema::step(std::span<const float> params) {
 }
 
 void Ema::copy_to(std::span<float> params) const {
-  core::check(params.size() == shadow_.size(), "Ema::copy_to: params have " + std::to_string(params.size()) +
-                                                   " floats, the shadow " + std::to_string(shadow_.size()));
+  if (!(params.size() == shadow_.size())) [[unlikely]]
+    core::fail("Ema::copy_to: params have " + std::to_string(params.size()) + " floats, the shadow " +
+               std::to_string(shadow_.size()));
   std::copy(shadow_.begin(), shadow_.end(), params.begin());
 }
 

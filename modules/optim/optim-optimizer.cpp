@@ -1,7 +1,7 @@
 module;
 #include <cmath>
-#include <cstring>
 #include <cstdint>
+#include <cstring>
 #include <span>
 #include <string>
 #include <vector>
@@ -48,7 +48,8 @@ OptimizerConfig sgd(double lr, double momentum, double weight_decay) {
 Optimizer::Optimizer(std::size_t n, const OptimizerConfig& config) : config_(config), n_(n) {
   core::check(config.beta1 >= 0 && config.beta1 < 1 && config.beta2 >= 0 && config.beta2 < 1,
               "Optimizer: betas must lie in [0, 1)");
-  core::check(config.eps >= 0 && config.weight_decay >= 0 && config.momentum >= 0, "Optimizer: negative hyper-parameter");
+  core::check(config.eps >= 0 && config.weight_decay >= 0 && config.momentum >= 0,
+              "Optimizer: negative hyper-parameter");
   core::check(!config.nesterov || (config.momentum > 0 && config.dampening == 0),
               "Optimizer: Nesterov momentum requires a momentum and zero dampening");
   if (config.kind == OptimizerKind::sgd) {
@@ -85,9 +86,9 @@ std::vector<StateView> Optimizer::state() {
 }
 
 void Optimizer::step(std::span<float> params, std::span<const float> grads, double lr) {
-  core::check(params.size() == n_ && grads.size() == n_,
-              "Optimizer::step: params (" + std::to_string(params.size()) + ") and grads (" +
-                  std::to_string(grads.size()) + ") must both have the optimiser's size " + std::to_string(n_));
+  if (!(params.size() == n_ && grads.size() == n_)) [[unlikely]]
+    core::fail("Optimizer::step: params (" + std::to_string(params.size()) + ") and grads (" +
+               std::to_string(grads.size()) + ") must both have the optimiser's size " + std::to_string(n_));
   ++step_;
   float* __restrict p = params.data();
   const float* __restrict g = grads.data();
@@ -119,11 +120,14 @@ void Optimizer::step(std::span<float> params, std::span<const float> grads, doub
   // torch.optim.Adam / AdamW (1.13 single-tensor path): bias corrections and the step size are
   // Python floats (double), rounded to float32 when applied, in this order:
   //   m = β1·m + (1−β1)·g;  v = β2·v + (1−β2)·g·g;  denom = sqrt(v)/sqrt(bc2) + ε;  p −= (lr/bc1)·m/denom.
+  // (exact formulas; only the rounding of single operations may differ from PyTorch by an ulp)
   const double t = static_cast<double>(step_);
   const double bc1 = 1.0 - std::pow(config_.beta1, t);
   const double bc2 = 1.0 - std::pow(config_.beta2, t);
   const float step_size = static_cast<float>(lr / bc1);
-  const float bc2_sqrt = static_cast<float>(std::sqrt(bc2));
+  // PyTorch divides sqrt(v) by sqrt(bc2); multiplying by the reciprocal differs by at most an ulp
+  // and saves one of the two vector divisions, which bound this loop.
+  const float inv_bc2_sqrt = static_cast<float>(1.0 / std::sqrt(bc2));
   const float b1 = static_cast<float>(config_.beta1), b2 = static_cast<float>(config_.beta2);
   const float omb1 = static_cast<float>(1.0 - config_.beta1), omb2 = static_cast<float>(1.0 - config_.beta2);
   const float eps = static_cast<float>(config_.eps);
@@ -144,7 +148,7 @@ void Optimizer::step(std::span<float> params, std::span<const float> grads, doub
     if (l2 != 0.0f) gi = gi + l2 * pi;
     mi = b1 * mi + omb1 * gi;
     vi = b2 * vi + omb2 * gi * gi;
-    pi = pi - step_size * (mi / (__builtin_elementwise_sqrt(vi) / bc2_sqrt + eps));
+    pi = pi - step_size * (mi / (__builtin_elementwise_sqrt(vi) * inv_bc2_sqrt + eps));
     store16(m + i, mi);
     store16(v + i, vi);
     store16(p + i, pi);
@@ -154,7 +158,7 @@ void Optimizer::step(std::span<float> params, std::span<const float> grads, doub
     if (l2 != 0.0f) gi = gi + l2 * p[i];
     m[i] = b1 * m[i] + omb1 * gi;
     v[i] = b2 * v[i] + omb2 * gi * gi;
-    p[i] = p[i] - step_size * (m[i] / (__builtin_elementwise_sqrt(v[i]) / bc2_sqrt + eps));
+    p[i] = p[i] - step_size * (m[i] / (__builtin_elementwise_sqrt(v[i]) * inv_bc2_sqrt + eps));
   }
 }
 

@@ -15,7 +15,8 @@ double LrSchedule::factor(std::int64_t k) const {
     case ScheduleKind::constant:
       return 1.0;
     case ScheduleKind::warmup_cosine: {
-      if (k < warmup_steps) return static_cast<double>(k) / static_cast<double>(std::max<std::int64_t>(1, warmup_steps));
+      if (k < warmup_steps)
+        return static_cast<double>(k) / static_cast<double>(std::max<std::int64_t>(1, warmup_steps));
       const double progress = static_cast<double>(k - warmup_steps) /
                               static_cast<double>(std::max<std::int64_t>(1, total_steps - warmup_steps));
       return std::max(0.0, 0.5 * (1.0 + std::cos(std::numbers::pi * progress)));

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <utility>
 #include <tuple>
 #include <vector>
 import mimic.core;
@@ -188,3 +189,29 @@ TEST(Kernels, MseMatchesDefinitionAndGradient) {
 }
 
 }  // namespace
+
+TEST(Kernels, TransposeAllShapes) {
+  mimic::core::Rng rng(6);
+  for (auto [r, c] : {std::pair{1, 1}, {8, 8}, {11, 256}, {256, 11}, {17, 23}, {64, 40}}) {
+    const int ld = mimic::nn::transpose_ld(r);
+    std::vector<float> src(size_t(r) * c), dst(size_t(ld) * c);
+    for (auto& x : src) x = float(rng.uniform());
+    mimic::nn::transpose(dst.data(), ld, src.data(), r, c);
+    for (int i = 0; i < r; ++i)
+      for (int j = 0; j < c; ++j) ASSERT_EQ(dst[size_t(j) * ld + i], src[size_t(i) * c + j]) << r << "x" << c;
+  }
+}
+
+TEST(Kernels, LinearForwardFastPathMatchesGeneric) {
+  mimic::core::Rng rng(7);
+  for (int B : {1, 15, 16, 33, 64}) {
+    const int in = 37, out = 48;
+    std::vector<float> x(size_t(B) * in), w(size_t(out) * in), bias(out), wt(size_t(mimic::nn::transpose_ld(out)) * in), y0(size_t(B) * out),
+        y1(size_t(B) * out);
+    for (auto* v : {&x, &w, &bias})
+      for (auto& e : *v) e = float(rng.uniform(-1, 1));
+    mimic::nn::linear_forward(y0.data(), x.data(), w.data(), bias.data(), B, in, out);
+    mimic::nn::linear_forward(y1.data(), x.data(), w.data(), bias.data(), B, in, out, wt.data());
+    EXPECT_LT(rel_err(y1, y0), 1e-6) << B;
+  }
+}
