@@ -115,19 +115,33 @@ void CourseExpert::act(int i, std::span<const double> obs, std::span<double> act
     const int k = maze_.is_wall(c) ? -1 : c.row * maze_.cols() + c.col;
     s.target_cell = (k < 0 || k == goal || next[k] < 0) ? goal : next[k];
     s.target = s.target_cell == goal ? kCourseGoal : center(s.target_cell);
+    s.approach = false;
   }
   core::Rng rng = core::Rng::from_state(s.rng);
+  auto noisy_center = [&](int cell) {
+    const Xy c = center(cell);
+    const double u1 = w.fixed_u ? *w.fixed_u : rng.uniform();
+    const double u2 = w.fixed_u ? *w.fixed_u : rng.uniform();
+    return Xy{c.x - w.waypoint_noise * u1, c.y - w.waypoint_noise * u2};
+  };
   const double dx = s.target.x - pos.x, dy = s.target.y - pos.y;
-  if (std::sqrt(dx * dx + dy * dy) <= w.threshold && s.target_cell != goal) {
-    // Keyed by the target cell, not the ball's cell.
-    s.target_cell = next[s.target_cell] < 0 ? goal : next[s.target_cell];
-    if (s.target_cell == goal) {
+  if (std::sqrt(dx * dx + dy * dy) <= w.threshold) {
+    if (s.target_cell != goal) {
+      // Keyed by the target cell, not the ball's cell.
+      s.target_cell = next[s.target_cell] < 0 ? goal : next[s.target_cell];
+      if (s.target_cell != goal) {
+        s.target = noisy_center(s.target_cell);
+      } else if (options_.mode == CourseMode::two_route) {
+        // The course's last leg, (3,2)'s waypoint straight to the corner (−2, 2), runs along the
+        // face of wall (3,1) and grazes it; two_route first climbs to the goal cell's centre.
+        s.target = noisy_center(goal);
+        s.approach = true;
+      } else {
+        s.target = kCourseGoal;
+      }
+    } else if (s.approach) {
+      s.approach = false;
       s.target = kCourseGoal;
-    } else {
-      const Xy c = center(s.target_cell);
-      const double u1 = w.fixed_u ? *w.fixed_u : rng.uniform();
-      const double u2 = w.fixed_u ? *w.fixed_u : rng.uniform();
-      s.target = {c.x - w.waypoint_noise * u1, c.y - w.waypoint_noise * u2};
     }
   }
   double a[2] = {w.p_gain * (s.target.x - pos.x) + w.d_gain * vel.x, w.p_gain * (s.target.y - pos.y) + w.d_gain * vel.y};

@@ -79,7 +79,8 @@ std::string_view course_route_name(CourseRoute route);
 /// How the course controller picks its route.
 enum class CourseMode {
   course,     // the course's EXPERT_PATH table: always the left route
-  two_route,  // left or right with probability right_probability, independent of the start
+  two_route,  // left or right with probability right_probability, independent of the start;
+              // both routes enter the goal cell through its centre (no wall contact on the way)
 };
 
 /// Options of the course controller.
@@ -125,6 +126,7 @@ class CourseExpert final : public Expert {
     CourseRoute route = CourseRoute::left;
     int target_cell = -1;
     Xy target;
+    bool approach = false;     // two_route: heading for the goal cell's centre before the goal
     core::RngState rng;
   };
 

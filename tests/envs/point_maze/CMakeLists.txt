@@ -3,5 +3,5 @@ mimic_test(NAME test_envs_point_maze_golden
   DEPS mimic.core mimic.envs.api mimic.envs.point_maze
   LABELS golden)
 mimic_test(NAME test_envs_point_maze
-  SOURCES test_point_maze_maze.cpp test_point_maze_env.cpp
+  SOURCES test_point_maze_maze.cpp test_point_maze_env.cpp test_point_maze_experts.cpp
   DEPS mimic.core mimic.envs.api mimic.envs.point_maze)
