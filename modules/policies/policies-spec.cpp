@@ -147,6 +147,13 @@ std::string spec_to_json(const PolicySpec& s) {
   return j.dump();
 }
 
+std::pair<bool, bool> normalization_flags(std::string_view text) {
+  const auto j = nlohmann::json::parse(text, nullptr, /*allow_exceptions=*/false);
+  if (j.is_discarded() || !j.is_object()) return {false, false};
+  auto flag = [&](const char* key) { return j.contains(key) && j[key].is_boolean() && j[key].get<bool>(); };
+  return {flag("obs_normalized"), flag("act_normalized")};
+}
+
 core::Expected<PolicySpec> spec_from_json(std::string_view text) {
   const auto j = nlohmann::json::parse(text, nullptr, /*allow_exceptions=*/false);
   auto bad = [](std::string what) { return make_error(ErrorCode::corrupt, "policy architecture: " + what); };

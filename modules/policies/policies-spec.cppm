@@ -2,6 +2,7 @@ module;
 #include <span>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 export module mimic.policies:spec;
 import mimic.core;
@@ -70,4 +71,10 @@ core::Expected<PolicySpec> spec_from_json(std::string_view json);
 /// Autoregressive bounds from expert actions (n x act_dim): per dim [min − margin, max + margin].
 void fit_bounds(PolicySpec& spec, std::span<const float> actions, float margin);
 
+}  // namespace mimic::policies
+
+namespace mimic::policies {
+// Module-internal: whether the architecture JSON says observations / actions are normalised
+// (their statistics travel as checkpoint tensors).
+std::pair<bool, bool> normalization_flags(std::string_view json);
 }  // namespace mimic::policies

@@ -4,3 +4,5 @@ export module mimic.policies;
 export import :spec;
 export import :policy;
 export import :kinds;
+export import :io;
+export import :diffusion;

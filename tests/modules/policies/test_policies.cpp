@@ -240,3 +240,27 @@ TEST(Policies, NonFiniteForwardReturnsNan) {
   p->params().zero_grad();
   EXPECT_TRUE(std::isnan(p->loss_backward(obs, act, 4, {})));
 }
+
+TEST(Policies, SaveLoadRoundTripKeepsWeightsStatsAndBehaviour) {
+  for (auto kind : {PolicyKind::gaussian, PolicyKind::autoregressive, PolicyKind::mlp}) {
+    auto s = small_spec(kind);
+    std::vector<float> rows = {1, 2, 3, 3, 6, 10};
+    s.obs_norm = policies::fit_normalizer(rows, 3);
+    auto p = build(s, 21);
+    const std::string path = std::string(MIMIC_BINARY_DIR) + "/policy_roundtrip.ckpt";
+    ASSERT_TRUE(policies::save_policy(path, *p, {{"algo", "bc"}}));
+    auto q = policies::load_policy(path);
+    ASSERT_TRUE(q) << q.error().describe();
+    EXPECT_EQ((*q)->params().hash(), p->params().hash());
+    EXPECT_EQ(policies::spec_to_json((*q)->spec()), policies::spec_to_json(p->spec()));
+    std::vector<double> obs = {0.5, 1.5, -2.0};
+    std::vector<double> a(2), b(2);
+    std::vector<core::Rng> r1 = {core::Rng(4)}, r2 = {core::Rng(4)};
+    p->act(obs, 1, a, ActMode::sample, r1);
+    (*q)->act(obs, 1, b, ActMode::sample, r2);
+    EXPECT_EQ(a, b);
+  }
+  auto missing = policies::load_policy("no/such/policy.ckpt");
+  ASSERT_FALSE(missing);
+  EXPECT_NE(missing.error().describe().find("no/such/policy.ckpt"), std::string::npos);
+}
