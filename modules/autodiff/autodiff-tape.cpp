@@ -34,6 +34,7 @@ void TapeOf<T>::rewind() {
   block_ = 0;
   used_ = 0;
   ++generation_;
+  backward_done_ = false;
 }
 
 template <class T>
@@ -139,6 +140,8 @@ void TapeOf<T>::backward(Var loss) {
   const Node& ln = node(loss);
   tensor::check_shapes(ln.shape.numel() == 1, "Tape::backward", "loss must have one element (loss, expected)",
                        ln.shape, Shape{});
+  core::check(!backward_done_, "Tape::backward: already run on this graph (rewind() and rebuild first)");
+  backward_done_ = true;
   const std::size_t last = std::size_t(loss.index);
   // Gradient buffers in forward order, so a reshape can alias the buffer of its (earlier) input.
   for (std::size_t i = 0; i <= last; ++i) {

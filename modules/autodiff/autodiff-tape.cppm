@@ -9,8 +9,11 @@ import mimic.tensor;
 
 export namespace mimic::autodiff {
 
+/// Shapes, transpose flags and views are mimic.tensor's.
 using tensor::Shape;
+/// Transpose flag for matmul.
 using tensor::Trans;
+/// Non-owning tensor view.
 using tensor::View;
 
 /// A handle to one value on a tape: an index plus the tape generation it was made in, so a handle
@@ -34,9 +37,13 @@ struct Var {
 template <class T>
 class TapeOf {
  public:
+  /// An empty tape; the arena grows on first use.
   TapeOf();
+  /// Frees the arena.
   ~TapeOf();
+  /// Not copyable (Vars index into this tape).
   TapeOf(const TapeOf&) = delete;
+  /// Not copyable.
   TapeOf& operator=(const TapeOf&) = delete;
 
   /// Forgets every node (invalidating all Vars and views) but keeps all capacity.
@@ -137,7 +144,8 @@ class TapeOf {
 
   // ---- results ----
   /// Reverse pass from a one-element `loss`: dloss = 1, parameter gradients are ADDED to their
-  /// external buffers, leaf gradients land in the arena. Call once per built graph.
+  /// external buffers, leaf gradients land in the arena. Once per graph: a second call before
+  /// rewind() aborts (it would add the parameter gradients twice).
   void backward(Var loss);
   /// The value of `v` (valid until rewind()).
   View<const T> value(Var v) const;
@@ -192,6 +200,7 @@ class TapeOf {
   std::vector<Block> blocks_;
   std::size_t block_ = 0, used_ = 0;  // bump position in blocks_
   std::uint32_t generation_ = 1;
+  bool backward_done_ = false;  // one reverse pass per built graph
 };
 
 /// The float32 tape used for training.

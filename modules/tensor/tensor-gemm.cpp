@@ -98,6 +98,35 @@ inline T hsum(Vec<T> v) {
   return hsum_vec(v);
 }
 
+// Eight horizontal sums at once: pairs of vectors are folded into one whose halves hold the two
+// partial sums, three times, so 8 vectors become one holding 8 results (W ≥ 8) with 7 + 1 shuffle
+// pairs instead of 8 separate reduction trees. Fixed order, so deterministic.
+constexpr int fold_index(int w, int s, int second, int lane) {
+  const int m = w / s, half = s / 2, j = lane / half, t = lane % half;
+  return (j < m ? 0 : w) + (j % m) * s + t + second * half;
+}
+template <class V, int W, int S, std::size_t... L>
+inline V fold(V u, V v, std::index_sequence<L...>) {
+  return __builtin_shufflevector(u, v, fold_index(W, S, 0, int(L))...) +
+         __builtin_shufflevector(u, v, fold_index(W, S, 1, int(L))...);
+}
+template <class T>
+inline void hsum8(const Vec<T> (&s)[8], T (&r)[8]) {
+  constexpr int w = kW<T>;
+  if constexpr (w < 8) {
+    for (int q = 0; q < 8; ++q) r[q] = hsum<T>(s[q]);
+  } else {
+    using V = Vec<T>;
+    constexpr auto seq = std::make_index_sequence<w>{};
+    const V a0 = fold<V, w, w>(s[0], s[1], seq), a1 = fold<V, w, w>(s[2], s[3], seq);
+    const V a2 = fold<V, w, w>(s[4], s[5], seq), a3 = fold<V, w, w>(s[6], s[7], seq);
+    const V b0 = fold<V, w, w / 2>(a0, a1, seq), b1 = fold<V, w, w / 2>(a2, a3, seq);
+    V c = fold<V, w, w / 4>(b0, b1, seq);
+    if constexpr (w == 16) c = fold<V, w, 2>(c, c, seq);
+    for (int q = 0; q < 8; ++q) r[q] = c[q];
+  }
+}
+
 template <class T>
 inline void put(T* c, T v, T alpha, T beta) {
   *c = beta != T(0) ? alpha * v + beta * *c : alpha * v;
@@ -235,7 +264,13 @@ inline void dot_group(int k, const T* ai, const T* b, Index ldb, T alpha, T beta
 #pragma clang loop unroll(full)
     for (int q = 0; q < G; ++q) s[q] += av * load_partial(b + q * ldb + p, rest);
   }
-  for (int q = 0; q < G; ++q) put(c + q * c_cs, hsum<T>(s[q]), alpha, beta);
+  if constexpr (G == 8) {
+    T r[8];
+    hsum8<T>(s, r);
+    for (int q = 0; q < 8; ++q) put(c + q * c_cs, r[q], alpha, beta);
+  } else {
+    for (int q = 0; q < G; ++q) put(c + q * c_cs, hsum<T>(s[q]), alpha, beta);
+  }
 }
 
 template <class T>

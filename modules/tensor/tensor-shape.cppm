@@ -15,6 +15,7 @@ struct Shape {
   std::int64_t dims[kMaxRank] = {0, 0, 0, 0};  // (rank) sizes; entries past rank are unused
   int rank = 0;
 
+  /// The rank-0 (scalar) shape.
   constexpr Shape() = default;
   /// A shape from its sizes, e.g. Shape{batch, 256}; aborts on rank > 4 or a negative size.
   Shape(std::initializer_list<std::int64_t> sizes);
@@ -36,6 +37,7 @@ struct Shape {
   /// True when `suffix` equals the trailing suffix.rank sizes of this shape (broadcast rule).
   bool ends_with(const Shape& suffix) const;
 
+  /// Same rank and sizes.
   friend bool operator==(const Shape& a, const Shape& b) {
     if (a.rank != b.rank) return false;
     for (int i = 0; i < a.rank; ++i)

@@ -17,9 +17,10 @@ struct View {
   T* data = nullptr;  // (shape.numel())
   Shape shape;
 
+  /// An empty view (data == nullptr, rank 0): "no tensor" for optional kernel arguments.
   constexpr View() = default;
   /// A view of `shape.numel()` elements starting at `data`.
-  constexpr View(T* data_, Shape shape_) : data(data_), shape(shape_) {}
+  constexpr View(T* first, Shape s) : data(first), shape(s) {}
   /// Implicit conversion from a mutable to a const view.
   template <class U>
     requires(std::is_same_v<const U, T> && !std::is_same_v<U, T>)
@@ -33,7 +34,7 @@ struct View {
   int rank() const { return shape.rank; }
   /// The elements as a span.
   std::span<T> span() const { return {data, static_cast<std::size_t>(numel())}; }
-  /// Flat element access (no bounds check in release builds beyond core::check on misuse paths).
+  /// Flat element access (unchecked).
   T& operator[](std::int64_t flat) const { return data[flat]; }
   /// The same elements under another shape with the same number of elements.
   View reshape(Shape s) const {
@@ -58,6 +59,7 @@ struct View {
 template <class T>
 class TensorOf {
  public:
+  /// An empty tensor (rank 0, no storage).
   TensorOf() = default;
   /// A tensor of `shape` with every element `fill`.
   explicit TensorOf(Shape shape, T fill = T(0)) : data_(static_cast<std::size_t>(shape.numel()), fill), shape_(shape) {}
@@ -76,17 +78,28 @@ class TensorOf {
   View<T> view() { return {data_.data(), shape_}; }
   /// A const view of all elements.
   View<const T> view() const { return {data_.data(), shape_}; }
+  /// Implicit mutable view of all elements.
   operator View<T>() { return view(); }
+  /// Implicit const view of all elements.
   operator View<const T>() const { return view(); }
 
+  /// First element (row-major storage).
   T* data() { return data_.data(); }
+  /// First element (row-major storage).
   const T* data() const { return data_.data(); }
+  /// The current shape.
   const Shape& shape() const { return shape_; }
+  /// Number of elements.
   std::int64_t numel() const { return shape_.numel(); }
+  /// Size along `axis` (negative counts from the end).
   std::int64_t size(int axis) const { return shape_[axis]; }
+  /// The elements as a span.
   std::span<T> span() { return {data_.data(), data_.size()}; }
+  /// The elements as a span.
   std::span<const T> span() const { return {data_.data(), data_.size()}; }
+  /// Flat element access.
   T& operator[](std::int64_t flat) { return data_[static_cast<std::size_t>(flat)]; }
+  /// Flat element access.
   const T& operator[](std::int64_t flat) const { return data_[static_cast<std::size_t>(flat)]; }
 
  private:

@@ -167,4 +167,12 @@ TEST(TapeDeathTest, BackwardNeedsAScalar) {
   EXPECT_DEATH(t.backward(t.leaf({a.data(), Shape{2}})), "loss must have one element");
 }
 
+TEST(TapeDeathTest, SecondBackwardOnOneGraph) {
+  ad::Tape t;
+  const std::vector<float> a(1, 2.0f);
+  const Var loss = t.square(t.leaf({a.data(), Shape{1}}));
+  t.backward(loss);
+  EXPECT_DEATH(t.backward(loss), "already run on this graph");
+}
+
 }  // namespace

@@ -65,7 +65,11 @@ void mlp_shapes(benchmark::internal::Benchmark* b) {
     b->Args({batch, 256, 11, no, yes});   // layer 1 forward X·Wᵀ
     b->Args({batch, 256, 256, no, yes});  // layer 2 forward
     b->Args({batch, 2, 256, no, yes});    // layer 3 forward
-    if (batch == 1) continue;
+    if (batch == 1) {
+      b->Args({batch, 256, 11, no, no});  // the same products on pre-transposed weights (in x out)
+      b->Args({batch, 256, 256, no, no});
+      continue;
+    }
     b->Args({256, 256, batch, yes, no});  // dW2 = dYᵀ·X
     b->Args({256, 11, batch, yes, no});   // dW1
     b->Args({2, 256, batch, yes, no});    // dW3
