@@ -72,6 +72,90 @@ void linear_forward(float* out, const float* inp, const float* weight, const flo
   tensor::gemm(Trans::no, Trans::yes, B, out_dim, in, 1.0f, inp, in, weight, in, beta, out, out_dim);
 }
 
+namespace {
+#if defined(__AVX512F__)
+// R (8 or 16) dot products y[o..o+R) = W[o..o+R, :]·x over k = in, 16 lanes at a time with a
+// masked tail. One x vector feeds R rows, so the loop is bound by streaming W, not by loads of x.
+// The accumulators are folded 8 at a time into one 8-lane vector by a horizontal-add tree instead
+// of R separate horizontal sums.
+inline __m256 fold8(const __m512* acc) {
+  __m256 h[8];
+  for (int r = 0; r < 8; ++r)
+    h[r] = _mm256_add_ps(_mm512_castps512_ps256(acc[r]), _mm512_extractf32x8_ps(acc[r], 1));
+  const __m256 t0 = _mm256_hadd_ps(h[0], h[1]), t1 = _mm256_hadd_ps(h[2], h[3]);
+  const __m256 t2 = _mm256_hadd_ps(h[4], h[5]), t3 = _mm256_hadd_ps(h[6], h[7]);
+  const __m256 u0 = _mm256_hadd_ps(t0, t1), u1 = _mm256_hadd_ps(t2, t3);
+  return _mm256_add_ps(_mm256_permute2f128_ps(u0, u1, 0x20), _mm256_permute2f128_ps(u0, u1, 0x31));
+}
+
+template <int R>
+inline void dot_rows(__m256 (&out)[R / 8], const float* w, long ldw, const float* x, int in) {
+  __m512 acc[R];
+  for (int r = 0; r < R; ++r) acc[r] = _mm512_setzero_ps();
+  int c = 0;
+  for (; c + 16 <= in; c += 16) {
+    const __m512 xv = _mm512_loadu_ps(x + c);
+#pragma clang loop unroll(full)
+    for (int r = 0; r < R; ++r) acc[r] = _mm512_fmadd_ps(_mm512_loadu_ps(w + r * ldw + c), xv, acc[r]);
+  }
+  if (c < in) {
+    const __mmask16 m = static_cast<__mmask16>((1u << (in - c)) - 1u);
+    const __m512 xv = _mm512_maskz_loadu_ps(m, x + c);
+#pragma clang loop unroll(full)
+    for (int r = 0; r < R; ++r) acc[r] = _mm512_fmadd_ps(_mm512_maskz_loadu_ps(m, w + r * ldw + c), xv, acc[r]);
+  }
+  for (int g = 0; g < R / 8; ++g) out[g] = fold8(acc + 8 * g);
+}
+
+inline __m256 finish8(__m256 s, const float* bias, bool relu) {
+  if (bias != nullptr) s = _mm256_add_ps(s, _mm256_loadu_ps(bias));
+  // x < 0 → 0, otherwise x: NaN stays NaN.
+  if (relu) s = _mm256_blendv_ps(s, _mm256_setzero_ps(), _mm256_cmp_ps(s, _mm256_setzero_ps(), _CMP_LT_OQ));
+  return s;
+}
+
+inline float dot1(const float* w, const float* x, int in) {
+  __m512 acc = _mm512_setzero_ps();
+  int c = 0;
+  for (; c + 16 <= in; c += 16) acc = _mm512_fmadd_ps(_mm512_loadu_ps(w + c), _mm512_loadu_ps(x + c), acc);
+  if (c < in) {
+    const __mmask16 m = static_cast<__mmask16>((1u << (in - c)) - 1u);
+    acc = _mm512_fmadd_ps(_mm512_maskz_loadu_ps(m, w + c), _mm512_maskz_loadu_ps(m, x + c), acc);
+  }
+  return _mm512_reduce_add_ps(acc);
+}
+#endif
+}  // namespace
+
+void linear_forward_rows(float* out, const float* inp, const float* weight, const float* bias, int B, int in,
+                         int out_dim, bool relu) {
+#if defined(__AVX512F__)
+  for (int b = 0; b < B; ++b) {
+    const float* x = inp + static_cast<long>(b) * in;
+    float* y = out + static_cast<long>(b) * out_dim;
+    int o = 0;
+    for (; o + 16 <= out_dim; o += 16) {
+      __m256 s[2];
+      dot_rows<16>(s, weight + static_cast<long>(o) * in, in, x, in);
+      _mm256_storeu_ps(y + o, finish8(s[0], bias ? bias + o : nullptr, relu));
+      _mm256_storeu_ps(y + o + 8, finish8(s[1], bias ? bias + o + 8 : nullptr, relu));
+    }
+    for (; o + 8 <= out_dim; o += 8) {
+      __m256 s[1];
+      dot_rows<8>(s, weight + static_cast<long>(o) * in, in, x, in);
+      _mm256_storeu_ps(y + o, finish8(s[0], bias ? bias + o : nullptr, relu));
+    }
+    for (; o < out_dim; ++o) {
+      float v = dot1(weight + static_cast<long>(o) * in, x, in) + (bias != nullptr ? bias[o] : 0.0f);
+      y[o] = relu && v < 0.0f ? 0.0f : v;
+    }
+  }
+#else
+  linear_forward(out, inp, weight, bias, B, in, out_dim);
+  if (relu) relu_forward(out, out, B * out_dim);
+#endif
+}
+
 int transpose_ld(int rows) { return rows % 16 == 0 ? rows + 16 : rows; }
 
 void transpose(float* dst, int ld_dst, const float* src, int rows, int cols) {

@@ -18,6 +18,11 @@ const char* activation_name(Activation a);
 void linear_forward(float* out, const float* inp, const float* weight, const float* bias, int B, int in, int out_dim,
                     float* weight_t = nullptr);
 
+/// Few-row inference form of linear_forward (batch 1 in a control loop): dot products along `in`
+/// straight from the (out x in) weight, eight outputs at a time, with ReLU fused when `relu`.
+void linear_forward_rows(float* out, const float* inp, const float* weight, const float* bias, int B, int in,
+                         int out_dim, bool relu);
+
 /// dst (cols x rows, row stride ld_dst ≥ rows) = transpose of src (rows x cols, dense), row-major.
 void transpose(float* dst, int ld_dst, const float* src, int rows, int cols);
 /// The row stride linear_forward uses for a transposed weight with `rows` = out: padded off powers of two.

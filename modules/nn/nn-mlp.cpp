@@ -62,6 +62,8 @@ MlpWorkspace::MlpWorkspace(const Mlp& mlp, int max_batch_rows) : max_batch(max_b
 
 namespace {
 
+constexpr int kRowsPathMaxBatch = 4;  // up to here mlp_infer streams the weights once per row
+
 Activation layer_activation(const Mlp& mlp, std::size_t l) {
   return l + 1 == mlp.layers.size() ? mlp.spec.output_activation : mlp.spec.activation;
 }
@@ -142,12 +144,27 @@ bool mlp_infer(const Mlp& mlp, const ParamSet& params, std::span<const float> x,
                MlpWorkspace& ws) {
   check_batch(mlp, ws, x.size(), batch, "mlp_infer");
   const int n = batch * mlp.spec.out;
-  if (!(y.size() == static_cast<std::size_t>(n))) [[unlikely]]
+  if (y.size() != static_cast<std::size_t>(n)) [[unlikely]]
     core::fail("mlp_infer: y has " + std::to_string(y.size()) + " floats, expected (" + std::to_string(batch) + " x " +
                std::to_string(mlp.spec.out) + ")");
-  const float* out = run_forward(mlp, params, x.data(), batch, ws);
-  std::memcpy(y.data(), out, sizeof(float) * n);
-  ws.batch = 0;  // the activations no longer match a training forward
+  ws.batch = 0;  // the activations will no longer match a training forward
+  if (batch > kRowsPathMaxBatch) {
+    const float* out = run_forward(mlp, params, x.data(), batch, ws);
+    std::memcpy(y.data(), out, sizeof(float) * n);
+    return all_finite(y.data(), n);
+  }
+  // Few rows: matrix-vector products straight from the weights, ReLU fused, last layer into y.
+  const float* h = x.data();
+  for (std::size_t l = 0; l < mlp.layers.size(); ++l) {
+    const LinearLayer& L = mlp.layers[l];
+    const bool last = l + 1 == mlp.layers.size();
+    float* dst = last ? y.data() : ws.pre[l].get();
+    const Activation act = layer_activation(mlp, l);
+    linear_forward_rows(dst, h, params.values(L.weight).data(), params.values(L.bias).data(), batch, L.in, L.out,
+                        act == Activation::relu);
+    if (act != Activation::relu && act != Activation::none) activation_forward(act, dst, dst, batch * L.out);
+    h = dst;
+  }
   return all_finite(y.data(), n);
 }
 

@@ -215,3 +215,18 @@ TEST(Kernels, LinearForwardFastPathMatchesGeneric) {
     EXPECT_LT(rel_err(y1, y0), 1e-6) << B;
   }
 }
+
+TEST(Kernels, LinearForwardRowsMatchesGeneric) {
+  mimic::core::Rng rng(8);
+  for (auto [B, in, out] : {std::tuple{1, 11, 256}, {1, 256, 256}, {3, 256, 2}, {2, 5, 13}, {1, 17, 9}, {4, 33, 40}}) {
+    std::vector<float> x(size_t(B) * in), w(size_t(out) * in), bias(out), y0(size_t(B) * out), y1(size_t(B) * out);
+    for (auto* v : {&x, &w, &bias})
+      for (auto& e : *v) e = float(rng.uniform(-1, 1));
+    for (bool relu : {false, true}) {
+      mimic::nn::linear_forward(y0.data(), x.data(), w.data(), bias.data(), B, in, out);
+      if (relu) mimic::nn::activation_forward(Activation::relu, y0.data(), y0.data(), B * out);
+      mimic::nn::linear_forward_rows(y1.data(), x.data(), w.data(), bias.data(), B, in, out, relu);
+      EXPECT_LT(rel_err(y1, y0), 1e-6) << B << " " << in << " " << out;
+    }
+  }
+}
