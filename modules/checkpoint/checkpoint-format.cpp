@@ -20,7 +20,9 @@ import :bytes;
 
 // File layout (all little-endian; FORMAT.md has the full description):
 //   header   32 bytes: "MIMICCKP", u32 version, u32 n_sections, u64 file size, u32 CRC32 of bytes 0..23, u32 0
-//   section  24 bytes: u32 kind, u32 0, u64 payload size, u32 CRC32 of the payload, u32 0; then the payload
+//   section  24 bytes: u32 kind, u32 0, u64 payload size, u32 CRC32, u32 0; then the payload.
+//            The CRC32 runs over the first 16 header bytes and then the payload, so a damaged kind
+//            or size is caught too; reserved words must be zero.
 // Every length read from the file is checked against the bytes that really remain before
 // anything is allocated, so a corrupted length cannot ask for 100 GB.
 
@@ -64,6 +66,12 @@ std::string section_name(std::uint32_t kind) {
 std::uint32_t crc32_of(std::span<const std::byte> bytes) {
   return static_cast<std::uint32_t>(
       crc32_z(0L, reinterpret_cast<const Bytef*>(bytes.data()), static_cast<z_size_t>(bytes.size())));
+}
+
+std::uint32_t section_crc(std::span<const std::byte> head, std::span<const std::byte> payload) {
+  const auto c = crc32_z(0L, reinterpret_cast<const Bytef*>(head.data()), static_cast<z_size_t>(head.size()));
+  return static_cast<std::uint32_t>(
+      crc32_z(c, reinterpret_cast<const Bytef*>(payload.data()), static_cast<z_size_t>(payload.size())));
 }
 
 core::Error corrupt(std::string what) { return core::make_error(core::ErrorCode::corrupt, std::move(what)); }
@@ -126,7 +134,8 @@ void begin_section(ByteWriter& w, std::uint32_t kind, std::size_t& payload_start
 void end_section(ByteWriter& w, std::size_t payload_start) {
   const std::size_t size = w.size() - payload_start;
   w.patch_u64(payload_start - 16, size);
-  w.patch_u32(payload_start - 8, crc32_of(std::span(w.bytes()).subspan(payload_start, size)));
+  w.patch_u32(payload_start - 8, section_crc(std::span(w.bytes()).subspan(payload_start - kSectionHeaderSize, 16),
+                                             std::span(w.bytes()).subspan(payload_start, size)));
 }
 
 // --- decoding ---------------------------------------------------------------------------------
@@ -317,8 +326,9 @@ core::Expected<Checkpoint> decode_checkpoint(std::span<const std::byte> bytes) {
   const std::uint32_t n_sections = r.get_u32();
   const std::uint64_t declared_size = r.get_u64();
   const std::uint32_t header_crc = r.get_u32();
-  (void)r.get_u32();
-  if (header_crc != crc32_of(bytes.first(24))) return corrupt("header checksum mismatch (file corrupted)");
+  const std::uint32_t header_reserved = r.get_u32();
+  if (header_crc != crc32_of(bytes.first(24)) || header_reserved != 0)
+    return corrupt("header checksum mismatch (file corrupted)");
   if (version != kFormatVersion)
     return core::make_error(core::ErrorCode::version, "unsupported format version " + std::to_string(version) +
                                                           " (this build reads version " +
@@ -334,17 +344,19 @@ core::Expected<Checkpoint> decode_checkpoint(std::span<const std::byte> bytes) {
   std::set<std::uint32_t> seen;
   for (std::uint32_t i = 0; i < n_sections; ++i) {
     if (r.remaining() < kSectionHeaderSize) return corrupt("truncated: section " + std::to_string(i) + " header is cut short");
+    const auto head = bytes.subspan(r.position(), 16);
     const std::uint32_t kind = r.get_u32();
-    (void)r.get_u32();
+    const std::uint32_t reserved0 = r.get_u32();
     const std::uint64_t size = r.get_u64();
     const std::uint32_t crc = r.get_u32();
-    (void)r.get_u32();
+    const std::uint32_t reserved1 = r.get_u32();
     const std::string name = section_name(kind);
     if (size > r.remaining())
       return corrupt("section '" + name + "' declares " + std::to_string(size) + " bytes, only " +
                      std::to_string(r.remaining()) + " remain");
     const auto payload = r.get_span(size);
-    if (crc != crc32_of(payload)) return corrupt("section '" + name + "' checksum mismatch (file corrupted)");
+    if (crc != section_crc(head, payload) || reserved0 != 0 || reserved1 != 0)
+      return corrupt("section '" + name + "' checksum mismatch (file corrupted)");
     if (!seen.insert(kind).second) return corrupt("section '" + name + "' appears twice");
     auto ok = decode_section(kind, payload, out);
     if (!ok) return ok.error();

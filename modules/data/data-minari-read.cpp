@@ -373,7 +373,8 @@ core::Expected<Dataset> read_minari_file(const Source& src, const ReadOptions& o
   if (h.total_steps && opt.max_episodes < 0 && *h.total_steps != total_steps(ds))
     return bad(core::ErrorCode::mismatch, "metadata total_steps = " + std::to_string(*h.total_steps) +
                                               " but the episodes hold " + std::to_string(total_steps(ds)));
-  if ((h.obs_dim && *h.obs_dim != ds.meta.obs_dim) || (h.act_dim && *h.act_dim != ds.meta.act_dim))
+  // A key selection legitimately narrows obs_dim below the stored one.
+  if ((h.obs_dim && opt.obs_keys.empty() && *h.obs_dim != ds.meta.obs_dim) || (h.act_dim && *h.act_dim != ds.meta.act_dim))
     return bad(core::ErrorCode::mismatch, "root attributes obs_dim/act_dim disagree with the episode arrays");
   if (!ds.meta.action_low.empty() && static_cast<std::int64_t>(ds.meta.action_low.size()) != ds.meta.act_dim) {
     ds.meta.action_low.clear();

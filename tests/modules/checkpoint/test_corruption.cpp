@@ -1,9 +1,9 @@
 // Every way a checkpoint file can be damaged must give one error line naming the path and the
 // cause, never a crash or a huge allocation.
-#include "test_support.hpp"
 
 #include <string>
 #include <vector>
+#include "test_support.hpp"
 
 using mimic::checkpoint::Checkpoint;
 using mimic::core::ErrorCode;

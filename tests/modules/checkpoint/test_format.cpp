@@ -1,9 +1,8 @@
-#include "test_support.hpp"
-
 #include <filesystem>
 #include <limits>
 #include <string>
 #include <vector>
+#include "test_support.hpp"
 
 using mimic::checkpoint::ArchitectureExpectation;
 using mimic::checkpoint::Checkpoint;

@@ -1,9 +1,8 @@
-#include "test_support.hpp"
-
 #include <cmath>
 #include <filesystem>
 #include <string>
 #include <vector>
+#include "test_support.hpp"
 
 using mimic::checkpoint::DType;
 using mimic::checkpoint::NamedTensor;

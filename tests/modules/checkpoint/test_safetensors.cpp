@@ -1,10 +1,9 @@
-#include "test_support.hpp"
-
 #include <nlohmann/json.hpp>
 
 #include <map>
 #include <string>
 #include <vector>
+#include "test_support.hpp"
 
 using mimic::checkpoint::DType;
 using mimic::checkpoint::NamedTensor;

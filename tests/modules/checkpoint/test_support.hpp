@@ -6,6 +6,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -22,6 +23,17 @@ inline std::string scratch_dir() {
                    ("mimic-ckpt-" + std::to_string(::getpid()) + "-" + info->test_suite_name() + "-" + info->name());
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
+  // Removed when the test process exits (ctest runs one test case per process).
+  static std::vector<std::filesystem::path> made;
+  static const bool registered = [] {
+    std::atexit([] {
+      std::error_code ec;
+      for (const auto& p : made) std::filesystem::remove_all(p, ec);
+    });
+    return true;
+  }();
+  (void)registered;
+  made.push_back(dir);
   return dir.string();
 }
 
