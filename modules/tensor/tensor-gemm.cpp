@@ -5,7 +5,9 @@ module;
 #include <cstring>
 #include <utility>
 
+#if defined(__AVX512F__)
 #include <immintrin.h>
+#endif
 module mimic.tensor;
 
 import mimic.core;
