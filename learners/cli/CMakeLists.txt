@@ -3,11 +3,23 @@
 find_package(CLI11 CONFIG QUIET)
 find_package(nlohmann_json 3.10 REQUIRED)
 
+# The dataset tools (collect/replay recording, partition :record) join once mimic.data is built.
+set(_cli_interfaces cli.cppm cli-command.cppm cli-files.cppm cli-json.cppm cli-serve.cppm cli-setup.cppm)
+set(_cli_sources cli-command.cpp cli-files.cpp cli-json.cpp cli-serve.cpp cli-setup.cpp)
+set(_cli_deps mimic.core mimic.envs.api mimic.envs.registry)
+if(TARGET mimic_data)
+  list(APPEND _cli_interfaces cli-record.cppm)
+  list(APPEND _cli_sources cli-record.cpp)
+  list(APPEND _cli_deps mimic.data)
+endif()
 mimic_module(NAME mimic.learners.cli
-  INTERFACES cli.cppm cli-command.cppm cli-files.cppm cli-json.cppm cli-serve.cppm cli-setup.cppm
-  SOURCES cli-command.cpp cli-files.cpp cli-json.cpp cli-serve.cpp cli-setup.cpp
-  DEPS mimic.core mimic.envs.api mimic.envs.registry
+  INTERFACES ${_cli_interfaces}
+  SOURCES ${_cli_sources}
+  DEPS ${_cli_deps}
   PRIVATE_LIBS nlohmann_json::nlohmann_json)
+if(TARGET mimic_data)
+  target_compile_definitions(mimic_learners_cli PUBLIC MIMIC_CLI_HAVE_DATA)
+endif()
 
 # One cmd-<name>.cpp per subcommand; each registers itself, so a new subcommand is a new file.
 # A command whose modules are not built yet is left out (it appears once they land).

@@ -6,3 +6,6 @@ export import :files;
 export import :json;
 export import :serve;
 export import :setup;
+#ifdef MIMIC_CLI_HAVE_DATA
+export import :record;  // collect/replay recording (needs mimic.data)
+#endif

@@ -1,7 +1,13 @@
 find_package(nlohmann_json 3.10 REQUIRED)
+set(_cli_tests test_json.cpp test_files.cpp test_serve.cpp test_cli_binary.cpp test_cli_render.cpp)
+set(_cli_test_deps mimic.learners.cli mimic.envs.registry mimic.envs.api mimic.core)
+if(TARGET mimic_data)
+  list(APPEND _cli_tests test_record.cpp)
+  list(APPEND _cli_test_deps mimic.data)
+endif()
 mimic_test(NAME test_learners_cli
-  SOURCES test_json.cpp test_files.cpp test_serve.cpp test_cli_binary.cpp test_cli_render.cpp
-  DEPS mimic.learners.cli mimic.envs.registry mimic.envs.api mimic.core
+  SOURCES ${_cli_tests}
+  DEPS ${_cli_test_deps}
   LIBS nlohmann_json::nlohmann_json)
 # The binary tests run build/mimic itself.
 add_dependencies(test_learners_cli mimic)

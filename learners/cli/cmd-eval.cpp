@@ -1,0 +1,85 @@
+// `mimic eval --checkpoint C [--episodes 100] [--deterministic|--stochastic] [--seed S]`: the course
+// evaluation protocol on a saved policy, with the 95 % Wilson interval of the success rate.
+#include "parse_args.h"
+
+#include <cstdint>
+#include <cstdio>
+#include <string>
+import mimic.core;
+import mimic.checkpoint;
+import mimic.envs.api;
+import mimic.envs.registry;
+import mimic.policies;
+import mimic.learners.common;
+import mimic.learners.cli;
+
+namespace {
+namespace core = mimic::core;
+namespace cli = mimic::learners::cli;
+namespace L = mimic::learners;
+namespace pol = mimic::policies;
+namespace reg = mimic::envs::registry;
+
+std::string meta(const mimic::checkpoint::Checkpoint& c, const std::string& key) {
+  const auto it = c.metadata.find(key);
+  return it == c.metadata.end() ? std::string() : it->second;
+}
+
+int run(int argc, char** argv) {
+  CLI::App app{"Evaluate a trained policy with the course protocol (summary lines + Wilson interval).", "mimic eval"};
+  std::string path, env_name;
+  int episodes = 0, length = 0;
+  bool deterministic = false, stochastic = false, quiet = false;
+  std::int64_t seed = 0;
+  app.add_option("--checkpoint", path, "a checkpoint written by mimic train (runs/NAME/final.ckpt)")->required();
+  app.add_option("--episodes", episodes, "evaluation episodes (default: the run's, 100 for the course)");
+  app.add_flag("--deterministic", deterministic, "act with the mean / most likely action");
+  app.add_flag("--stochastic", stochastic, "sample actions (the 579 protocol)");
+  app.add_option("--seed", seed, "evaluation seed (default 0; the same seed as training reproduces its final evaluation)");
+  app.add_option("--env", env_name, "env to evaluate in (default: the one the policy was trained on)");
+  app.add_option("--episode-length", length, "step cap (default: the run's)");
+  app.add_flag("--quiet", quiet, "omit the per-episode 'test k' lines");
+  if (auto code = mimic_cli::parse_args(app, argc, argv)) return *code;
+  if (deterministic && stochastic) {
+    return cli::report(core::make_error(core::ErrorCode::invalid_argument, "--deterministic and --stochastic exclude each other"));
+  }
+  auto ckpt = mimic::checkpoint::read_checkpoint(path);
+  if (!ckpt) return cli::report(ckpt.error());
+  auto policy = pol::from_checkpoint(*ckpt);
+  if (!policy) return cli::report(policy.error().with_context("checkpoint " + path));
+  if (env_name.empty()) env_name = meta(*ckpt, "env");
+  if (env_name.empty()) {
+    return cli::report(core::make_error(core::ErrorCode::invalid_argument, "checkpoint " + path + ": names no env; pass --env"));
+  }
+  auto env = reg::make_env(env_name);
+  if (!env) return cli::report(env.error());
+  const auto& spec = (*env)->spec();
+  if (spec.obs_dim != (*policy)->spec().obs_dim || spec.act_dim != (*policy)->spec().act_dim) {
+    return cli::report(core::make_error(core::ErrorCode::mismatch,
+                                        "checkpoint " + path + ": obs_dim " + std::to_string((*policy)->spec().obs_dim) +
+                                            " / act_dim " + std::to_string((*policy)->spec().act_dim) + " != env obs_dim " +
+                                            std::to_string(spec.obs_dim) + " / act_dim " + std::to_string(spec.act_dim)));
+  }
+  L::EvalProtocol p;
+  const std::string m_eps = meta(*ckpt, "eval_episodes"), m_len = meta(*ckpt, "episode_length");
+  p.episodes = episodes > 0 ? episodes : (m_eps.empty() ? 100 : std::stoi(m_eps));
+  p.episode_length = length > 0 ? length : (m_len.empty() ? spec.max_steps : std::stoi(m_len));
+  if (p.episode_length <= 0) {
+    return cli::report(core::make_error(core::ErrorCode::invalid_argument, "env " + env_name + " has no time limit; pass --episode-length"));
+  }
+  p.deterministic = deterministic || (!stochastic && meta(*ckpt, "eval_deterministic") == "true");
+  p.rule = meta(*ckpt, "eval_success") == "survived" ? L::SuccessRule::survived : L::SuccessRule::final_state;
+  // The same streams `mimic train` uses for its final evaluation (kEvalEnv = 5, kEvalPolicy = 6).
+  p.env_seed = core::mix64(static_cast<std::uint64_t>(seed), 5);
+  p.policy_seed = core::mix64(static_cast<std::uint64_t>(seed), 6);
+  const auto r = L::evaluate(**env, **policy, p);
+  if (!quiet) std::fputs(L::episode_lines(r).c_str(), stdout);
+  std::fputs(L::summary_lines(r).c_str(), stdout);
+  std::fputs(L::wilson_line(r).c_str(), stdout);
+  return 0;
+}
+
+[[maybe_unused]] const bool kAdded =
+    cli::add_command({"eval", "evaluate a checkpoint with the course protocol and a Wilson interval", &run});
+
+}  // namespace

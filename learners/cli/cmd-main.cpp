@@ -1,0 +1,27 @@
+// `mimic main`: the course handouts' launcher, as written in them:
+//   mimic main --env reacher|pointmaze --train behavior_cloning|dagger --policy gaussian|autoregressive
+//   mimic main --task behavior_cloning|dagger|policy_gradient
+#include "parse_args.h"
+#include "train_run.h"
+
+import mimic.learners.cli;
+
+namespace {
+namespace cli = mimic::learners::cli;
+
+int run(int argc, char** argv) {
+  CLI::App app{"The course handouts' commands: CSE 579 (--env/--train/--policy) and CSE 571 (--task).", "mimic main"};
+  mimic_cli::TrainFlags f;
+  app.add_option("--env", f.env, "reacher (reacher-v4) | pointmaze (pointmaze-course)");
+  app.add_option("--train", f.train, "behavior_cloning | dagger (default behavior_cloning)");
+  app.add_option("--policy", f.policy, "gaussian | autoregressive (default gaussian)");
+  app.add_option("--task", f.task, "behavior_cloning | dagger | policy_gradient (CSE 571)");
+  mimic_cli::add_common_train_flags(app, f);
+  if (auto code = mimic_cli::parse_args(app, argc, argv)) return *code;
+  return mimic_cli::run_main_command(f);
+}
+
+[[maybe_unused]] const bool kAdded =
+    cli::add_command({"main", "the course handouts' commands (reacher/pointmaze BC and DAgger, 571 tasks)", &run});
+
+}  // namespace

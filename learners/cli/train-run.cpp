@@ -1,0 +1,376 @@
+// The training pipeline behind `mimic train` and `mimic main`: resolve the plan and config, build
+// the env (and expert), get demonstrations, train with periodic evaluation and best-checkpoint
+// selection, evaluate with the course protocol, and write runs/NAME/. Handout lines go to stdout,
+// progress to stderr. Every bad input is rejected before anything is written.
+#include "train_run.h"
+
+#include <chrono>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+import mimic.core;
+import mimic.checkpoint;
+import mimic.data;
+import mimic.envs.api;
+import mimic.envs.registry;
+import mimic.policies;
+import mimic.learners.common;
+import mimic.learners.bc;
+import mimic.learners.dagger;
+import mimic.learners.reinforce;
+import mimic.learners.cli;
+
+namespace mimic_cli {
+namespace {
+
+namespace core = mimic::core;
+namespace envs = mimic::envs;
+namespace reg = mimic::envs::registry;
+namespace pol = mimic::policies;
+namespace L = mimic::learners;
+namespace cli = mimic::learners::cli;
+using core::ErrorCode;
+using core::make_error;
+
+// Stream ids derived from the run seed; each consumer gets its own, so adding periodic evaluation
+// never changes the training run or the final evaluation.
+enum Stream : std::uint64_t {
+  kInit = 1, kOrder = 2, kDemoEnv = 3, kDemoExpert = 4, kEvalEnv = 5, kEvalPolicy = 6,
+  kPeriodicEnv = 7, kPeriodicPolicy = 8, kLoop = 9, kBaselineInit = 10,
+};
+std::uint64_t stream(std::uint64_t seed, Stream s) { return core::mix64(seed, s); }
+
+core::Expected<L::Config> build_config(const L::RunPlan& plan, const TrainFlags& f) {
+  L::Config config = L::make_algo_config(plan.algo, plan.defaults);
+  for (const auto& file : f.configs) {
+    if (auto ok = config.merge_json_file(file); !ok) return ok.error();
+  }
+  for (const auto& s : f.sets) {
+    if (auto ok = config.assign(s); !ok) return ok.error();
+  }
+  if (auto ok = config.set("seed", std::to_string(f.seed)); !ok) return ok.error();
+  if (f.expert_episodes >= 0) {
+    if (!config.has("expert_episodes")) {
+      return make_error(ErrorCode::invalid_argument, "--expert-episodes does not apply to algo " + plan.algo);
+    }
+    if (auto ok = config.set("expert_episodes", std::to_string(f.expert_episodes)); !ok) return ok.error();
+  }
+  if (auto ok = L::validate_config(config); !ok) return ok.error();
+  return config;
+}
+
+pol::PolicySpec make_spec(const L::Config& c, pol::PolicyKind kind, const envs::EnvSpec& env,
+                          const L::Transitions* demos) {
+  pol::PolicySpec s;
+  s.kind = kind;
+  s.obs_dim = env.obs_dim;
+  s.act_dim = env.act_dim;
+  s.hidden_dim = static_cast<int>(c.integer("hidden_dim"));
+  s.hidden_depth = static_cast<int>(c.integer("hidden_depth"));
+  s.gaussian.clamp_log_std = c.boolean("clamp_log_std");
+  s.gaussian.log_std_min = static_cast<float>(c.real("log_std_min"));
+  s.gaussian.log_std_max = static_cast<float>(c.real("log_std_max"));
+  s.gaussian.std_eps = static_cast<float>(c.real("std_eps"));
+  s.bins = static_cast<int>(c.integer("bins"));
+  s.condition = c.text("ar_condition") == "raw" ? pol::ArCondition::raw : pol::ArCondition::centres;
+  s.mse_reduction = c.text("mse_reduction") == "mean_all" ? pol::MseReduction::mean_all
+                                                           : pol::MseReduction::sum_dims_mean_batch;
+  if (demos && demos->size() > 0) {
+    if (c.boolean("normalize_obs")) s.obs_norm = pol::fit_normalizer(demos->obs, demos->obs_dim);
+    if (c.boolean("normalize_actions") && kind != pol::PolicyKind::autoregressive)
+      s.act_norm = pol::fit_normalizer(demos->actions, demos->act_dim);
+    if (kind == pol::PolicyKind::autoregressive)
+      pol::fit_bounds(s, demos->actions, static_cast<float>(c.real("ac_margin")));
+  }
+  return s;
+}
+
+core::Expected<L::Transitions> load_dataset(const std::string& path, const envs::EnvSpec& env) {
+  auto ds = mimic::data::read_dataset(path);
+  if (!ds) return ds.error();
+  if (auto ok = mimic::data::check_dims(*ds, path, env.obs_dim, env.act_dim); !ok) return ok.error();
+  const auto pairs = mimic::data::training_pairs(*ds);
+  L::Transitions t;
+  t.obs_dim = env.obs_dim;
+  t.act_dim = env.act_dim;
+  t.obs = pairs.obs;
+  t.actions = pairs.actions;
+  if (t.size() == 0) return make_error(ErrorCode::invalid_argument, "dataset " + path + ": no transitions");
+  return t;
+}
+
+// Everything a run writes, kept in memory and flushed atomically file by file.
+struct RunDir {
+  std::string dir;
+  std::string metrics = "step,epoch,loss,eval_success,eval_reward\n";
+  std::map<std::string, std::string> meta;  // checkpoint metadata (env, protocol, ...)
+
+  std::string path(const std::string& name) const { return dir + "/" + name; }
+  void metric(std::int64_t step, int epoch, double loss, std::optional<L::EvalResult> eval = std::nullopt) {
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "%lld,%d,%.9g,", static_cast<long long>(step), epoch, loss);
+    metrics += buf;
+    if (eval) {
+      std::snprintf(buf, sizeof buf, "%.9g,%.9g", eval->success_rate, eval->avg_reward_all);
+      metrics += buf;
+    } else {
+      metrics += ",";
+    }
+    metrics += "\n";
+  }
+  core::Expected<void> flush_metrics() const { return cli::write_text_atomic(path("metrics.csv"), metrics); }
+  core::Expected<void> save(const std::string& name, const pol::Policy& p) const {
+    return pol::save_policy(path(name), p, meta);
+  }
+};
+
+// Periodic evaluation with best-checkpoint selection by success rate (ties keep the earlier one),
+// and a copy of the last finite weights for the NaN stop.
+struct Monitor {
+  const envs::Env& env;
+  pol::Policy& policy;
+  RunDir& run;
+  L::EvalProtocol protocol;
+  int every = 0;
+  double best = -1.0;
+  bool saved_best = false;
+  mimic::nn::ParamSet last_good;
+  int last_good_epoch = -1;
+
+  core::Expected<void> after(int epoch, std::int64_t step, double loss, const char* unit) {
+    std::optional<L::EvalResult> eval;
+    if (every > 0 && (epoch + 1) % every == 0) {
+      eval = L::evaluate(env, policy, protocol);
+      std::fprintf(stderr, "[periodic eval] %s %d step %lld: success rate %s, avg reward %s (%d episodes)\n", unit,
+                   epoch + 1, static_cast<long long>(step), L::python_repr(eval->success_rate).c_str(),
+                   L::python_repr(eval->avg_reward_all).c_str(), eval->episodes);
+      if (eval->success_rate > best) {
+        best = eval->success_rate;
+        if (auto ok = run.save("best.ckpt", policy); !ok) return ok;
+        saved_best = true;
+      }
+    }
+    run.metric(step, epoch, loss, eval);
+    if (policy.params().all_finite()) {
+      last_good.copy_values_from(policy.params());
+      last_good_epoch = epoch;
+    }
+    if (eval) return run.flush_metrics();
+    return {};
+  }
+};
+
+int fail(const core::Error& e) { return cli::report(e); }
+
+int run_plan(const L::RunPlan& plan, const TrainFlags& f) {
+  auto config_or = build_config(plan, f);
+  if (!config_or) return fail(config_or.error());
+  L::Config& c = *config_or;
+  if (f.help_config) {
+    std::printf("config keys of algo %s (%s %s on %s):\n%s", plan.algo.c_str(), plan.policy.c_str(),
+                plan.course.empty() ? "generic defaults" : ("course " + plan.course + " defaults").c_str(),
+                plan.env.c_str(), c.describe().c_str());
+    return 0;
+  }
+  auto kind = pol::parse_kind(plan.policy);
+  if (!kind) return fail(kind.error());
+  reg::EnvOptions env_options;
+  env_options.params = f.env_params;
+  auto env_or = reg::make_env(plan.env, env_options);
+  if (!env_or) return fail(env_or.error());
+  const envs::Env& env = **env_or;
+  const auto& spec = env.spec();
+  const int length = c.integer("episode_length") > 0 ? static_cast<int>(c.integer("episode_length")) : spec.max_steps;
+  if (length <= 0) return fail(make_error(ErrorCode::invalid_argument, "env " + plan.env + " has no time limit; set episode_length"));
+  const std::uint64_t seed = static_cast<std::uint64_t>(c.integer("seed"));
+  const bool needs_expert = plan.algo == "dagger" || (plan.algo == "bc" && f.dataset.empty());
+  std::unique_ptr<envs::Expert> expert;
+  if (needs_expert) {
+    reg::ExpertOptions eo;
+    eo.mode = c.text("expert_mode");
+    auto e = reg::make_expert(plan.env, eo, env_options);
+    if (!e) return fail(e.error());
+    expert = std::move(*e);
+  }
+  L::Transitions demos;
+  demos.obs_dim = spec.obs_dim;
+  demos.act_dim = spec.act_dim;
+  if (plan.algo != "reinforce") {
+    if (!f.dataset.empty()) {
+      auto t = load_dataset(f.dataset, spec);
+      if (!t) return fail(t.error());
+      demos = std::move(*t);
+    } else {
+      L::RolloutOptions ro;
+      ro.episodes = static_cast<int>(c.integer("expert_episodes"));
+      ro.episode_length = length;
+      ro.env_seed = stream(seed, kDemoEnv);
+      ro.expert_seed = stream(seed, kDemoExpert);
+      if (ro.episodes <= 0) return fail(make_error(ErrorCode::invalid_argument, "expert_episodes must be positive without --dataset"));
+      const auto paths = L::rollout(env, nullptr, expert.get(), ro);
+      for (const auto& p : paths) demos.append(p);
+    }
+  }
+  if (plan.algo == "bc" && demos.size() < c.integer("batch_size")) {
+    return fail(make_error(ErrorCode::invalid_argument, "bc: " + std::to_string(demos.size()) +
+                                                            " demonstration samples, fewer than batch_size " +
+                                                            std::to_string(c.integer("batch_size"))));
+  }
+  auto policy_or = pol::make_policy(make_spec(c, *kind, spec, &demos));
+  if (!policy_or) return fail(policy_or.error());
+  pol::Policy& policy = **policy_or;
+  core::Rng init_rng(stream(seed, kInit));
+  policy.init(init_rng);
+
+  // All input is valid: from here on the run folder exists.
+  RunDir run;
+  run.dir = f.out.empty() ? "runs/" + plan.run_name : f.out;
+  std::error_code ec;
+  std::filesystem::create_directories(run.dir, ec);
+  if (ec) return fail(make_error(ErrorCode::io, "cannot create run folder: " + ec.message()).with_context(run.dir));
+  run.meta = {{"env", plan.env}, {"algo", plan.algo}, {"episode_length", std::to_string(length)},
+              {"eval_deterministic", c.boolean("eval_deterministic") ? "true" : "false"},
+              {"eval_success", c.text("eval_success")}, {"eval_episodes", std::to_string(c.integer("eval_episodes"))},
+              {"seed", std::to_string(seed)}, {"course", plan.course}};
+  std::string config_json = "{\n  \"env\": \"" + plan.env + "\",\n  \"algo\": \"" + plan.algo + "\",\n  \"policy\": \"" +
+                            plan.policy + "\",\n  \"course\": \"" + plan.course + "\",\n  \"architecture\": " +
+                            pol::spec_to_json(policy.spec()) + ",\n  \"config\": " + c.to_json() + "\n}\n";
+  if (auto ok = cli::write_text_atomic(run.path("config.json"), config_json); !ok) return fail(ok.error());
+
+  const bool course = !plan.course.empty();
+  if (course) std::printf("using device cpu\n");
+  if (plan.algo != "reinforce" && course) std::printf("Imported Expert data successfully\n");
+  if (plan.algo == "dagger" && course) std::printf("Expert policy loaded\n");
+  std::fflush(stdout);
+
+  L::EvalProtocol periodic{static_cast<int>(c.integer("eval_every_episodes")), length, c.boolean("eval_deterministic"),
+                           c.text("eval_success") == "survived" ? L::SuccessRule::survived : L::SuccessRule::final_state,
+                           stream(seed, kPeriodicEnv), stream(seed, kPeriodicPolicy)};
+  Monitor mon{env, policy, run, periodic, static_cast<int>(c.integer("eval_every")), -1.0, false, policy.params(), -1};
+  core::Rng order(stream(seed, kOrder));
+  const auto t0 = std::chrono::steady_clock::now();
+  core::Expected<void> trained;
+  if (plan.algo == "bc") {
+    L::bc::BcOptions o{static_cast<int>(c.integer("num_epochs")), c.integer("num_iters"),
+                       static_cast<int>(c.integer("batch_size")), c.real("lr"), static_cast<int>(c.integer("log_every")),
+                       c.real("log_divisor")};
+    const int total = o.num_iters > 0 ? 0 : o.num_epochs;
+    auto r = L::bc::train_bc(policy, demos, o, order, stdout, [&](int epoch, std::int64_t step, double loss) {
+      if (total >= 10 && (epoch + 1) % (total / 10) == 0) std::fprintf(stderr, "bc: epoch %d/%d\n", epoch + 1, total);
+      return mon.after(epoch, step, loss, "epoch");
+    });
+    if (!r) trained = r.error();
+  } else if (plan.algo == "dagger") {
+    L::dagger::DaggerOptions o;
+    o.num_dagger_iters = static_cast<int>(c.integer("num_dagger_iters"));
+    o.epochs_per_iter = c.integer("epochs_per_iter") >= 0 ? static_cast<int>(c.integer("epochs_per_iter"))
+                                                          : static_cast<int>(c.integer("num_epochs") / 10);
+    o.num_trajs_per_dagger = static_cast<int>(c.integer("num_trajs_per_dagger"));
+    o.batch_size = static_cast<int>(c.integer("batch_size"));
+    o.episode_length = length;
+    o.lr = c.real("lr");
+    o.rollout_deterministic = c.boolean("rollout_deterministic");
+    o.beta_schedule = *L::dagger::parse_beta_schedule(c.text("beta_schedule"));
+    o.beta_rounds = static_cast<int>(c.integer("beta_rounds"));
+    o.beta_p = c.real("beta_p");
+    o.beta_per_episode = c.text("beta_granularity") == "episode";
+    o.log_every = static_cast<int>(c.integer("log_every"));
+    o.seed = stream(seed, kLoop);
+    auto r = L::dagger::train_dagger(policy, demos, env, *expert, o, order, stdout,
+                                     [&](int round, std::int64_t step, double loss, double) {
+                                       std::fprintf(stderr, "dagger: round %d/%d, %d samples\n", round + 1,
+                                                    o.num_dagger_iters, demos.size());
+                                       return mon.after(round, step, loss, "round");
+                                     });
+    if (!r) trained = r.error();
+  } else {
+    pol::PolicySpec bs = make_spec(c, pol::PolicyKind::mlp, spec, nullptr);
+    bs.act_dim = 1;
+    bs.mse_reduction = pol::MseReduction::mean_all;
+    auto baseline = pol::make_policy(bs);
+    if (!baseline) return fail(baseline.error());
+    core::Rng binit(stream(seed, kBaselineInit));
+    (*baseline)->init(binit);
+    L::reinforce::ReinforceOptions o;
+    o.num_iters = static_cast<int>(c.integer("num_iters"));
+    o.num_trajs = static_cast<int>(c.integer("num_trajs"));
+    o.episode_length = length;
+    o.gamma = c.real("gamma");
+    o.normalize_returns = c.boolean("normalize_returns");
+    o.lr = c.real("lr");
+    o.baseline_lr = c.real("baseline_lr");
+    o.baseline_epochs = static_cast<int>(c.integer("baseline_epochs"));
+    o.baseline_batch_size = static_cast<int>(c.integer("baseline_batch_size"));
+    o.log_every = static_cast<int>(c.integer("log_every"));
+    o.seed = stream(seed, kLoop);
+    auto r = L::reinforce::train_reinforce(policy, **baseline, env, o, order, stdout,
+                                           [&](int it, double, int, double loss) { return mon.after(it, it + 1, loss, "iteration"); });
+    if (!r) trained = r.error();
+  }
+  std::fflush(stdout);
+  if (!trained) {
+    std::string where;
+    if (mon.last_good_epoch >= 0) {
+      policy.params().copy_values_from(mon.last_good);
+      if (run.save("last_good.ckpt", policy)) where = "; the last good weights (after epoch/round " +
+                                                      std::to_string(mon.last_good_epoch) + ") are in " + run.path("last_good.ckpt");
+    }
+    (void)run.flush_metrics();
+    return fail(make_error(trained.error().code, "training stopped: " + trained.error().describe() + where));
+  }
+  const double train_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::fprintf(stderr, "training took %.2f s\n", train_seconds);
+
+  for (const auto& name : {std::string("final.ckpt"), plan.handout_checkpoint.empty() ? std::string() : plan.handout_checkpoint + ".ckpt"}) {
+    if (name.empty()) continue;
+    if (auto ok = run.save(name, policy); !ok) return fail(ok.error());
+  }
+  if (!mon.saved_best) {
+    if (auto ok = run.save("best.ckpt", policy); !ok) return fail(ok.error());
+  }
+  L::EvalProtocol final_protocol = periodic;
+  final_protocol.episodes = static_cast<int>(c.integer("eval_episodes"));
+  final_protocol.env_seed = stream(seed, kEvalEnv);
+  final_protocol.policy_seed = stream(seed, kEvalPolicy);
+  const auto result = L::evaluate(env, policy, final_protocol);
+  run.metric(mon.last_good_epoch < 0 ? 0 : -1, -1, std::nan(""), result);
+  if (auto ok = run.flush_metrics(); !ok) return fail(ok.error());
+  if (auto ok = cli::write_text_atomic(run.path("eval.json"), L::eval_json(result, seed)); !ok) return fail(ok.error());
+  std::fputs(L::episode_lines(result).c_str(), stdout);
+  std::fputs(L::summary_lines(result).c_str(), stdout);
+  std::fflush(stdout);
+  std::fprintf(stderr, "run folder: %s (total %.2f s)\n", run.dir.c_str(),
+               std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+  return 0;
+}
+
+}  // namespace
+
+int run_train_command(const TrainFlags& f) {
+  if (f.env.empty() || f.policy.empty()) {
+    if (!f.help_config) return fail(make_error(ErrorCode::invalid_argument, "mimic train needs --env, --algo and --policy"));
+    if (!L::is_one_of(f.algo, L::kAlgos)) {
+      return fail(make_error(ErrorCode::invalid_argument, "unknown algo '" + f.algo + "'; valid: " + L::join_names(L::kAlgos)));
+    }
+    std::printf("config keys of algo %s (generic defaults):\n%s", f.algo.c_str(), L::make_algo_config(f.algo).describe().c_str());
+    return 0;
+  }
+  if (auto info = reg::env_info(f.env); !info) return fail(info.error());
+  auto plan = L::resolve_train(f.env, f.algo, f.policy, f.preset);
+  if (!plan) return fail(plan.error());
+  return run_plan(*plan, f);
+}
+
+int run_main_command(const TrainFlags& f) {
+  auto plan = L::resolve_main({f.env, f.train, f.policy, f.task, f.preset});
+  if (!plan) return fail(plan.error());
+  return run_plan(*plan, f);
+}
+
+}  // namespace mimic_cli
