@@ -7,6 +7,7 @@
 #include <memory>
 #include <span>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "maze_test_util.h"
@@ -386,4 +387,31 @@ TEST(PointMazeEnv, SameSeedSameHashInTwoProcesses) {
   EXPECT_EQ(here, trajectory_hash(42));
   EXPECT_NE(here, trajectory_hash(43));
   EXPECT_EQ(mazetest::child_hash("PointMazeEnv.DeterminismHashHelper"), here);
+}
+
+// The Env is shared read-only: two threads stepping their own EnvData at the same time get
+// exactly what one thread gets stepping them in turn.
+TEST(PointMazeEnv, ConcurrentStepsOnOneEnvAreIndependent) {
+  pm::PointMazeEnv env(opts(pm::MazeId::medium));
+  auto run = [&](std::uint64_t seed, std::vector<double>& out) {
+    auto d = env.make_data(8);
+    d.auto_reset = true;
+    env.reset(d, seed);
+    mimic::core::Rng rng(seed);
+    std::vector<double> a(16);
+    for (int t = 0; t < 3000; ++t) {
+      actions_for(rng, a);
+      env.step(d, a);
+    }
+    out = d.obs;
+  };
+  std::vector<double> seq_a, seq_b, par_a, par_b;
+  run(1, seq_a);
+  run(2, seq_b);
+  std::thread ta([&] { run(1, par_a); });
+  std::thread tb([&] { run(2, par_b); });
+  ta.join();
+  tb.join();
+  EXPECT_TRUE(same_bits(seq_a, par_a));
+  EXPECT_TRUE(same_bits(seq_b, par_b));
 }
