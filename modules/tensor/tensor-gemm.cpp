@@ -5,10 +5,9 @@ module;
 #include <cstring>
 #include <utility>
 
-#if defined(__AVX512F__)
-#include <immintrin.h>
-#endif
 module mimic.tensor;
+
+import :simd;
 
 import mimic.core;
 
@@ -23,122 +22,8 @@ import mimic.core;
 namespace mimic::tensor {
 namespace {
 
+using namespace simd;
 
-#if defined(__AVX512F__)
-constexpr int kVecBytes = 64;
-constexpr int kMR = 8;  // 8 x 2 accumulators of 32 zmm registers
-#else
-constexpr int kVecBytes = 32;
-constexpr int kMR = 6;  // 6 x 2 accumulators of 16 ymm registers
-#endif
-
-template <class T>
-struct VecOf;
-template <>
-struct VecOf<float> {
-  typedef float type __attribute__((vector_size(kVecBytes), aligned(4)));
-};
-template <>
-struct VecOf<double> {
-  typedef double type __attribute__((vector_size(kVecBytes), aligned(8)));
-};
-template <class T>
-using Vec = typename VecOf<T>::type;
-template <class T>
-constexpr int kW = kVecBytes / static_cast<int>(sizeof(T));  // lanes per vector
-template <class T>
-constexpr int kNR = 2 * kW<T>;  // columns per micro-tile
-
-constexpr int kKC = 256;  // k per block: a k x NR sliver of B is 32 KB (float) and stays in L1
-constexpr int kNC = 256;  // columns of a transposed-B panel
-constexpr int kMC = 128;  // rows of A per block (an L2-sized slice)
-
-template <class T>
-inline Vec<T> load(const T* p) {
-  Vec<T> v;
-  std::memcpy(&v, p, sizeof v);
-  return v;
-}
-template <class T>
-inline void store(T* p, Vec<T> v) {
-  std::memcpy(p, &v, sizeof v);
-}
-
-template <class T>
-inline Vec<T> load_partial(const T* p, int count) {  // lanes ≥ count are zero; never reads past p[count-1]
-#if defined(__AVX512F__)
-  if constexpr (sizeof(T) == 4) {
-    return (Vec<T>)_mm512_maskz_loadu_ps(static_cast<__mmask16>((1u << count) - 1u), p);
-  } else {
-    return (Vec<T>)_mm512_maskz_loadu_pd(static_cast<__mmask8>((1u << count) - 1u), p);
-  }
-#else
-  Vec<T> v{};
-  for (int l = 0; l < count; ++l) v[l] = p[l];
-  return v;
-#endif
-}
-
-// Horizontal sum by halving shuffles in a fixed order (deterministic, no round trip through memory).
-template <class V>
-inline auto hsum_vec(V v) {
-  constexpr int lanes = sizeof(V) / sizeof(v[0]);
-  if constexpr (lanes == 16) {
-    return hsum_vec(__builtin_shufflevector(v, v, 0, 1, 2, 3, 4, 5, 6, 7) +
-                    __builtin_shufflevector(v, v, 8, 9, 10, 11, 12, 13, 14, 15));
-  } else if constexpr (lanes == 8) {
-    return hsum_vec(__builtin_shufflevector(v, v, 0, 1, 2, 3) + __builtin_shufflevector(v, v, 4, 5, 6, 7));
-  } else if constexpr (lanes == 4) {
-    return hsum_vec(__builtin_shufflevector(v, v, 0, 1) + __builtin_shufflevector(v, v, 2, 3));
-  } else {
-    static_assert(lanes == 2);
-    return v[0] + v[1];
-  }
-}
-template <class T>
-inline T hsum(Vec<T> v) {
-  return hsum_vec(v);
-}
-
-// Eight horizontal sums at once: pairs of vectors are folded into one whose halves hold the two
-// partial sums, three times, so 8 vectors become one holding 8 results (W ≥ 8) with 7 + 1 shuffle
-// pairs instead of 8 separate reduction trees. Fixed order, so deterministic.
-constexpr int fold_index(int w, int s, int second, int lane) {
-  const int m = w / s, half = s / 2, j = lane / half, t = lane % half;
-  return (j < m ? 0 : w) + (j % m) * s + t + second * half;
-}
-template <class V, int W, int S, std::size_t... L>
-inline V fold(V u, V v, std::index_sequence<L...>) {
-  return __builtin_shufflevector(u, v, fold_index(W, S, 0, int(L))...) +
-         __builtin_shufflevector(u, v, fold_index(W, S, 1, int(L))...);
-}
-template <class T>
-inline void hsum8(const Vec<T> (&s)[8], T (&r)[8]) {
-  constexpr int w = kW<T>;
-  if constexpr (w < 8) {
-    for (int q = 0; q < 8; ++q) r[q] = hsum<T>(s[q]);
-  } else {
-    using V = Vec<T>;
-    constexpr auto seq = std::make_index_sequence<w>{};
-    const V a0 = fold<V, w, w>(s[0], s[1], seq), a1 = fold<V, w, w>(s[2], s[3], seq);
-    const V a2 = fold<V, w, w>(s[4], s[5], seq), a3 = fold<V, w, w>(s[6], s[7], seq);
-    const V b0 = fold<V, w, w / 2>(a0, a1, seq), b1 = fold<V, w, w / 2>(a2, a3, seq);
-    V c = fold<V, w, w / 4>(b0, b1, seq);
-    if constexpr (w == 16) c = fold<V, w, 2>(c, c, seq);
-    for (int q = 0; q < 8; ++q) r[q] = c[q];
-  }
-}
-
-template <class T>
-inline void put(T* c, T v, T alpha, T beta) {
-  *c = beta != T(0) ? alpha * v + beta * *c : alpha * v;
-}
-
-// Where a micro-tile's result goes: C[i, j] lives at c[i·rs + j·cs]. cs == 1 is the plain case;
-// rs == 1 is a transposed store, used when the product is computed as Cᵀ = op(B)ᵀ·op(A)ᵀ.
-struct Out {
-  Index rs, cs;
-};
 
 // acc (MR x NR) = A'[0:MR, 0:kc] · B'[0:kc, 0:NR] with A' read through strides and B' rows ldb apart.
 template <class T, int MR>
@@ -247,96 +132,6 @@ void pack(T* dst, Index ld, const T* src, Index sq, Index sj, int kc, int nc) {
   }
 }
 
-// C = alpha·A·Bᵀ + beta·C with A (m x k) and B (n x k) both k-contiguous, for few rows or few
-// columns: dot products along k, eight B rows at a time so each A vector is loaded once per eight
-// and eight independent accumulators hide the FMA latency.
-template <class T, int G>
-inline void dot_group(int k, const T* ai, const T* b, Index ldb, T alpha, T beta, T* c, Index c_cs) {
-  constexpr int w = kW<T>;
-  Vec<T> s[G] = {};
-  int p = 0;
-  for (; p + w <= k; p += w) {
-    const Vec<T> av = load(ai + p);
-#pragma clang loop unroll(full)
-    for (int q = 0; q < G; ++q) s[q] += av * load(b + q * ldb + p);
-  }
-  if (p < k) {
-    const int rest = k - p;
-    const Vec<T> av = load_partial(ai + p, rest);
-#pragma clang loop unroll(full)
-    for (int q = 0; q < G; ++q) s[q] += av * load_partial(b + q * ldb + p, rest);
-  }
-  if constexpr (G == 8) {
-    T r[8];
-    hsum8<T>(s, r);
-    for (int q = 0; q < 8; ++q) put(c + q * c_cs, r[q], alpha, beta);
-  } else {
-    for (int q = 0; q < G; ++q) put(c + q * c_cs, hsum<T>(s[q]), alpha, beta);
-  }
-}
-
-template <class T>
-void gemm_dot(int m, int n, int k, T alpha, const T* a, Index lda, const T* b, Index ldb, T beta, T* c, Out o) {
-  for (int i = 0; i < m; ++i) {
-    const T* ai = a + i * lda;
-    T* ci = c + i * o.rs;
-    int j = 0;
-    for (; j + 8 <= n; j += 8) dot_group<T, 8>(k, ai, b + j * ldb, ldb, alpha, beta, ci + j * o.cs, o.cs);
-    if (j + 4 <= n) {
-      dot_group<T, 4>(k, ai, b + j * ldb, ldb, alpha, beta, ci + j * o.cs, o.cs);
-      j += 4;
-    }
-    if (j + 2 <= n) {
-      dot_group<T, 2>(k, ai, b + j * ldb, ldb, alpha, beta, ci + j * o.cs, o.cs);
-      j += 2;
-    }
-    if (j < n) dot_group<T, 1>(k, ai, b + j * ldb, ldb, alpha, beta, ci + j * o.cs, o.cs);
-  }
-}
-
-// C[i, j0 : j0 + NV·W] for one row i: Σ_p A'[i, p]·B'[p, :] with NV accumulators (axpy form).
-// `last` < W makes the final vector partial (masked).
-template <class T, int NV>
-inline void gemv_chunk(int k, const T* a, Index a_cs, const T* b, Index ldb, int last, T alpha, T beta, T* c, Out o) {
-  constexpr int w = kW<T>;
-  Vec<T> s[NV] = {};
-  for (int p = 0; p < k; ++p) {
-    const T av = a[p * a_cs];
-    const T* bp = b + p * ldb;
-#pragma clang loop unroll(full)
-    for (int v = 0; v < NV - 1; ++v) s[v] += av * load(bp + v * w);
-    s[NV - 1] += av * (last == w ? load(bp + (NV - 1) * w) : load_partial(bp + (NV - 1) * w, last));
-  }
-  if (o.cs == 1 && last == w && beta == T(0)) {
-    for (int v = 0; v < NV; ++v) store(c + v * w, alpha * s[v]);
-    return;
-  }
-  for (int v = 0; v < NV; ++v) {
-    const int count = v == NV - 1 ? last : w;
-    for (int l = 0; l < count; ++l) put(c + (v * w + l) * o.cs, s[v][l], alpha, beta);
-  }
-}
-
-// C = alpha·A'·B' + beta·C for very few rows, B' (k x n) with unit column stride.
-template <class T>
-void gemv_rows(int m, int n, int k, T alpha, const T* a, Index a_rs, Index a_cs, const T* b, Index ldb, T beta, T* c,
-               Out o) {
-  constexpr int w = kW<T>;
-  for (int i = 0; i < m; ++i) {
-    const T* ai = a + i * a_rs;
-    T* ci = c + i * o.rs;
-    int j = 0;
-    for (; j + 8 * w <= n; j += 8 * w) gemv_chunk<T, 8>(k, ai, a_cs, b + j, ldb, w, alpha, beta, ci + j * o.cs, o);
-    for (; j + 2 * w <= n; j += 2 * w) gemv_chunk<T, 2>(k, ai, a_cs, b + j, ldb, w, alpha, beta, ci + j * o.cs, o);
-    if (j < n) {
-      const int last = std::min(w, n - j);
-      gemv_chunk<T, 1>(k, ai, a_cs, b + j, ldb, last, alpha, beta, ci + j * o.cs, o);
-      j += last;
-    }
-    if (j < n) gemv_chunk<T, 1>(k, ai, a_cs, b + j, ldb, n - j, alpha, beta, ci + j * o.cs, o);
-  }
-}
-
 // All k blocks of C = alpha·A'·B' + beta·C (beta applies once, on the first block).
 template <class T>
 void gemm_unit_b(int m, int n, int k, T alpha, const T* a, Index a_rs, Index a_cs, const T* b, Index ldb, T beta, T* c,
@@ -415,23 +210,6 @@ void gemm_impl(Trans ta, Trans tb, int m, int n, int k, T alpha, const T* a, int
   strided_impl<T>(m, n, k, alpha, a, a_rs, a_cs, b, b_rs, b_cs, beta, c, Out{ldc, 1});
 }
 
-template <class T>
-void gemm_naive_impl(Trans ta, Trans tb, int m, int n, int k, T alpha, const T* a, int lda, const T* b, int ldb,
-                     T beta, T* c, int ldc) {
-  for (int i = 0; i < m; ++i) {
-    for (int j = 0; j < n; ++j) {
-      T s = 0;
-      for (int p = 0; p < k; ++p) {
-        const T av = ta == Trans::no ? a[Index(i) * lda + p] : a[Index(p) * lda + i];
-        const T bv = tb == Trans::no ? b[Index(p) * ldb + j] : b[Index(j) * ldb + p];
-        s += av * bv;
-      }
-      T& cij = c[Index(i) * ldc + j];
-      cij = beta != T(0) ? alpha * s + beta * cij : alpha * s;
-    }
-  }
-}
-
 }  // namespace
 
 void gemm(Trans ta, Trans tb, int m, int n, int k, float alpha, const float* a, int lda, const float* b, int ldb,
@@ -450,13 +228,4 @@ void gemm_strided(int m, int n, int k, double alpha, const double* a, Index a_rs
                   Index b_rs, Index b_cs, double beta, double* c, Index c_rs, Index c_cs) {
   strided_impl<double>(m, n, k, alpha, a, a_rs, a_cs, b, b_rs, b_cs, beta, c, Out{c_rs, c_cs});
 }
-void gemm_naive(Trans ta, Trans tb, int m, int n, int k, float alpha, const float* a, int lda, const float* b, int ldb,
-                float beta, float* c, int ldc) {
-  gemm_naive_impl<float>(ta, tb, m, n, k, alpha, a, lda, b, ldb, beta, c, ldc);
-}
-void gemm_naive(Trans ta, Trans tb, int m, int n, int k, double alpha, const double* a, int lda, const double* b,
-                int ldb, double beta, double* c, int ldc) {
-  gemm_naive_impl<double>(ta, tb, m, n, k, alpha, a, lda, b, ldb, beta, c, ldc);
-}
-
 }  // namespace mimic::tensor
