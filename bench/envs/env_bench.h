@@ -28,10 +28,11 @@ void run_env_step(benchmark::State& state, const EnvT& env, int n_envs, double a
     half[j] = 0.5 * (spec.act_high[j] - spec.act_low[j]) * action_scale;
   }
   std::mt19937_64 gen(2);
-  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  // 53 random bits to [-1, 1) directly (std::uniform_real_distribution calls logl per draw).
+  const auto unit = [&gen] { return static_cast<double>(gen() >> 11) * 0x1p-52 - 1.0; };
   for (auto _ : state) {
     for (int i = 0; i < n_envs; ++i)
-      for (int j = 0; j < act_dim; ++j) actions[i * act_dim + j] = mid[j] + half[j] * unit(gen);
+      for (int j = 0; j < act_dim; ++j) actions[i * act_dim + j] = mid[j] + half[j] * unit();
     env.step(data, actions);
     benchmark::DoNotOptimize(data.obs.data());
     benchmark::ClobberMemory();

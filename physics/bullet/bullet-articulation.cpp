@@ -2,6 +2,7 @@ module;
 #include <algorithm>
 #include <cmath>
 #include <span>
+#include <utility>
 #include <vector>
 module mimic.physics.bullet;
 import mimic.core;
@@ -9,32 +10,34 @@ import mimic.core;
 namespace mimic::physics::bullet {
 namespace {
 
-// Cholesky factor (lower, row-major, in place) of an SPD n x n matrix.
-void cholesky(int n, double* a) {
-  for (int j = 0; j < n; ++j) {
-    double d = a[j * n + j];
-    for (int k = 0; k < j; ++k) d -= a[j * n + k] * a[j * n + k];
-    d = std::sqrt(d);
-    a[j * n + j] = d;
-    for (int i = j + 1; i < n; ++i) {
-      double s = a[i * n + j];
-      for (int k = 0; k < j; ++k) s -= a[i * n + k] * a[j * n + k];
-      a[i * n + j] = s / d;
+// LU factorisation with partial pivoting of an n x n row-major matrix, in place.
+void lu_factor(int n, double* a, int* piv) {
+  for (int c = 0; c < n; ++c) {
+    int p = c;
+    for (int r = c + 1; r < n; ++r)
+      if (std::abs(a[r * n + c]) > std::abs(a[p * n + c])) p = r;
+    piv[c] = p;
+    if (p != c)
+      for (int k = 0; k < n; ++k) std::swap(a[c * n + k], a[p * n + k]);
+    const double inv = 1.0 / a[c * n + c];
+    for (int r = c + 1; r < n; ++r) {
+      const double f = a[r * n + c] * inv;
+      a[r * n + c] = f;
+      for (int k = c + 1; k < n; ++k) a[r * n + k] -= f * a[c * n + k];
     }
   }
 }
 
-// Solves L L^T x = b in place.
-void cholesky_solve(int n, const double* l, double* x) {
-  for (int i = 0; i < n; ++i) {
-    double s = x[i];
-    for (int k = 0; k < i; ++k) s -= l[i * n + k] * x[k];
-    x[i] = s / l[i * n + i];
+// Solves A x = b in place with the factors of lu_factor.
+void lu_solve(int n, const double* lu, const int* piv, double* x) {
+  for (int c = 0; c < n; ++c) {
+    if (piv[c] != c) std::swap(x[c], x[piv[c]]);
+    for (int r = c + 1; r < n; ++r) x[r] -= lu[r * n + c] * x[c];
   }
-  for (int i = n - 1; i >= 0; --i) {
-    double s = x[i];
-    for (int k = i + 1; k < n; ++k) s -= l[k * n + i] * x[k];
-    x[i] = s / l[i * n + i];
+  for (int r = n - 1; r >= 0; --r) {
+    double s = x[r];
+    for (int k = r + 1; k < n; ++k) s -= lu[r * n + k] * x[k];
+    x[r] = s / lu[r * n + r];
   }
 }
 
@@ -61,43 +64,64 @@ Articulation::Articulation(const ArticulationDesc& desc)
   core::check(static_cast<int>(desc.dofs.size()) == n_, "Articulation: one DofParams per link");
   core::check(desc.timestep > 0.0 && desc.substeps > 0, "Articulation: timestep and substeps must be positive");
   timeconst_ = std::max(desc.limit.timeconst, 2.0 * desc.timestep);
-  // MuJoCo scales the constraint regulariser by dof_invweight0, diag(M^-1) at qpos0 (= 0 here).
-  double m[kMaxDofs * kMaxDofs];
-  double c[kMaxDofs];
+  for (const DofParams& p : desc.dofs) has_armature_ = has_armature_ || p.armature != 0.0;
+  // MuJoCo scales the constraint regulariser by dof_invweight0, diag(M^-1) at qpos0 (= 0 here),
+  // armature included.
+  double minv[kMaxDofs * kMaxDofs], a0[kMaxDofs], k[kMaxDofs * kMaxDofs];
+  int piv[kMaxDofs];
   const double zeros[kMaxDofs] = {};
   chain_.set_state(std::span<const double>(zeros, n_), std::span<const double>(zeros, n_));
-  chain_.mass_and_bias(std::span<double>(m, n_ * n_), std::span<double>(c, n_));
-  for (int k = 0; k < n_; ++k) m[k * n_ + k] += desc.dofs[k].armature;
-  cholesky(n_, m);
+  chain_.inverse_mass_and_free_acceleration(std::span<double>(minv, n_ * n_), std::span<double>(a0, n_));
+  armature_matrix(minv, k);
+  lu_factor(n_, k, piv);
   invweight0_.assign(n_, 0.0);
-  for (int k = 0; k < n_; ++k) {
-    double e[kMaxDofs] = {};
-    e[k] = 1.0;
-    cholesky_solve(n_, m, e);
-    invweight0_[k] = e[k];
+  for (int j = 0; j < n_; ++j) {
+    double col[kMaxDofs];
+    for (int r = 0; r < n_; ++r) col[r] = minv[r * n_ + j];
+    lu_solve(n_, k, piv, col);
+    invweight0_[j] = col[j];
   }
+}
+
+void Articulation::armature_matrix(const double* minv, double* k) const {
+  for (int r = 0; r < n_; ++r)
+    for (int c = 0; c < n_; ++c) k[r * n_ + c] = (r == c ? 1.0 : 0.0) + minv[r * n_ + c] * desc_.dofs[c].armature;
 }
 
 void Articulation::acceleration(std::span<const double> q, std::span<const double> qd, std::span<const double> ctrl,
                                 std::span<double> qdd) {
   const int n = n_;
-  double m[kMaxDofs * kMaxDofs];
-  double c[kMaxDofs];
-  chain_.set_state(q, qd);
-  chain_.mass_and_bias(std::span<double>(m, n * n), std::span<double>(c, n));
-  for (int k = 0; k < n; ++k) {
-    const DofParams& p = desc_.dofs[k];
-    m[k * n + k] += p.armature;
-    const double torque = p.gear != 0.0 ? p.gear * std::clamp(ctrl[k], p.ctrl_low, p.ctrl_high) : 0.0;
-    qdd[k] = torque - p.damping * qd[k] - c[k];
+  double tau[kMaxDofs];
+  for (int c = 0; c < n; ++c) {
+    const DofParams& p = desc_.dofs[c];
+    const double motor = p.gear != 0.0 ? p.gear * std::clamp(ctrl[c], p.ctrl_low, p.ctrl_high) : 0.0;
+    tau[c] = motor - p.damping * qd[c];
   }
-  cholesky(n, m);
-  cholesky_solve(n, m, qdd.data());
-  apply_limits(q, qd, m, qdd);
+  // Bullet's ABA gives q''_b = M_b^-1 (tau - c) with its own (armature-free) M_b.
+  chain_.set_state(q, qd);
+  chain_.forward_dynamics(std::span<const double>(tau, n), qdd);
+  const bool limit_active = any_limit_active(q);
+  if (!has_armature_ && !limit_active) return;  // M_b^-1 is not needed: no delta solves
+  // Armature D enters M only: (M_b + D) q'' = tau - c, i.e. (I + M_b^-1 D) q'' = q''_b.
+  double minv[kMaxDofs * kMaxDofs], k[kMaxDofs * kMaxDofs];
+  int piv[kMaxDofs];
+  chain_.inverse_mass(std::span<double>(minv, n * n));
+  armature_matrix(minv, k);
+  lu_factor(n, k, piv);
+  lu_solve(n, k, piv, qdd.data());
+  if (limit_active) apply_limits(q, qd, minv, k, piv, qdd);
 }
 
-void Articulation::apply_limits(std::span<const double> q, std::span<const double> qd, const double* chol,
-                                std::span<double> qdd) const {
+bool Articulation::any_limit_active(std::span<const double> q) const {
+  for (int k = 0; k < n_; ++k) {
+    const DofParams& p = desc_.dofs[k];
+    if (p.limited && (q[k] < p.range_low || q[k] > p.range_high)) return true;
+  }
+  return false;
+}
+
+void Articulation::apply_limits(std::span<const double> q, std::span<const double> qd, const double* minv,
+                                const double* lu, const int* piv, std::span<double> qdd) const {
   const int n = n_;
   int active[kMaxDofs];
   double sign[kMaxDofs], dist[kMaxDofs];
@@ -127,11 +151,10 @@ void Articulation::apply_limits(std::span<const double> q, std::span<const doubl
   // right-hand side aref - J q''_smooth.
   double minv_cols[kMaxDofs][kMaxDofs];
   double a[kMaxDofs][kMaxDofs], rhs[kMaxDofs], f[kMaxDofs];
-  for (int i = 0; i < n_active; ++i) {
+  for (int i = 0; i < n_active; ++i) {  // (M_b + D)^-1 e_j = (I + M_b^-1 D)^-1 M_b^-1 e_j
     double* col = minv_cols[i];
-    for (int k = 0; k < n; ++k) col[k] = 0.0;
-    col[active[i]] = 1.0;
-    cholesky_solve(n, chol, col);
+    for (int k = 0; k < n; ++k) col[k] = minv[k * n + active[i]];
+    lu_solve(n, lu, piv, col);
   }
   for (int i = 0; i < n_active; ++i) {
     const int k = active[i];

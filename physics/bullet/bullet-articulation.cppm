@@ -64,12 +64,16 @@ class Articulation {
   [[nodiscard]] const Chain& chain() const { return chain_; }
 
  private:
-  void apply_limits(std::span<const double> q, std::span<const double> qd, const double* chol, std::span<double> qdd) const;
+  void apply_limits(std::span<const double> q, std::span<const double> qd, const double* minv, const double* lu,
+                    const int* piv, std::span<double> qdd) const;
+  void armature_matrix(const double* minv, double* k) const;  // I + M_b^-1 diag(armature)
+  bool any_limit_active(std::span<const double> q) const;
 
   ArticulationDesc desc_;
   Chain chain_;
   int n_ = 0;
   double timeconst_ = 0.0;                 // solref time constant after refsafe
+  bool has_armature_ = false;              // some joint has armature: M_b^-1 needed every evaluation
   std::vector<double> invweight0_;         // (n_dofs) diag(M^-1) at q = 0, MuJoCo's dof_invweight0
 };
 

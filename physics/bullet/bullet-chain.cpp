@@ -147,14 +147,20 @@ void Chain::set_positions(std::span<const double> q) {
   }
 }
 
-void Chain::inverse_mass_and_free_acceleration(std::span<double> inv_mass, std::span<double> free_acc) {
+void Chain::forward_dynamics(std::span<const double> tau, std::span<double> qdd) {
   Impl& s = *impl_;
   btMultiBody& mb = *s.body;
   const int n = s.n;
-  // Zero joint torques and dt = 0: the ABA writes q'' = -M^-1 c into scratch_r[n + 6 ...] and
-  // leaves the velocities alone; it also caches the articulated inertias used below.
+  for (int k = 0; k < n; ++k) mb.getLink(k).m_jointTorque[0] = tau[k];
+  // dt = 0: the ABA writes q'' into scratch_r[n + 6 ...] and leaves the velocities alone.
   mb.computeAccelerationsArticulatedBodyAlgorithmMultiDof(0.0, s.scratch_r, s.scratch_v, s.scratch_m, false, false, false);
-  for (int k = 0; k < n; ++k) free_acc[k] = s.scratch_r[n + 6 + k];
+  for (int k = 0; k < n; ++k) qdd[k] = s.scratch_r[n + 6 + k];
+}
+
+void Chain::inverse_mass(std::span<double> inv_mass) {
+  Impl& s = *impl_;
+  btMultiBody& mb = *s.body;
+  const int n = s.n;
   // Unit joint forces through the cached factorisation give the columns of M^-1.
   double force[6 + kMaxDofs] = {};
   double out[6 + kMaxDofs] = {};
@@ -164,6 +170,12 @@ void Chain::inverse_mass_and_free_acceleration(std::span<double> inv_mass, std::
     force[6 + c] = 0.0;
     for (int r = 0; r < n; ++r) inv_mass[r * n + c] = out[6 + r];
   }
+}
+
+void Chain::inverse_mass_and_free_acceleration(std::span<double> inv_mass, std::span<double> free_acc) {
+  const double zeros[kMaxDofs] = {};
+  forward_dynamics(std::span<const double>(zeros, impl_->n), free_acc);
+  inverse_mass(inv_mass);
 }
 
 void Chain::mass_and_bias(std::span<double> mass, std::span<double> bias) {

@@ -58,6 +58,13 @@ class Chain {
   void set_state(std::span<const double> q, std::span<const double> qd);
   /// Sets the joint positions only (kinematic queries); velocities are zeroed.
   void set_positions(std::span<const double> q);
+  /// Bullet's articulated-body algorithm at the current state with joint torques `tau`
+  /// (dofs): writes q'' = M^-1 (tau - c) (dofs), gravity included. Also caches the
+  /// articulated inertias that inverse_mass() reuses.
+  void forward_dynamics(std::span<const double> tau, std::span<double> qdd);
+  /// M^-1 (dofs x dofs, row-major) from unit joint forces through the factorisation cached by
+  /// the last forward_dynamics call (the state must not have changed since).
+  void inverse_mass(std::span<double> inv_mass);
   /// Bullet's articulated-body algorithm at the current state: the inverse mass matrix
   /// (dofs x dofs, row-major, from unit joint forces) and the zero-torque acceleration
   /// a0 = -M^-1 c (dofs), gravity included.
