@@ -5,6 +5,7 @@ module;
 #include <span>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 module mimic.envs.point_maze;
 import :scratch;
@@ -16,8 +17,15 @@ namespace mimic::envs::point_maze {
 
 namespace {
 
+MazeMap options_map(const PointMazeOptions& o) {
+  if (o.map.empty()) return MazeMap::builtin(o.maze);
+  core::Expected<MazeMap> m = MazeMap::parse(o.map);
+  if (!m) core::fail("PointMazeEnv: bad custom map: " + m.error().describe());
+  return std::move(m.value());
+}
+
 std::string env_name(const PointMazeOptions& o) {
-  std::string name = "pointmaze-" + std::string(maze_name(o.maze));
+  std::string name = "pointmaze-" + (o.map.empty() ? std::string(maze_name(o.maze)) : std::string("custom"));
   if (o.reward_type == RewardType::dense) name += "-dense";
   return name;
 }
@@ -25,14 +33,14 @@ std::string env_name(const PointMazeOptions& o) {
 }  // namespace
 
 PointMazeEnv::PointMazeEnv(const PointMazeOptions& options)
-    : options_(options), course_(false), maze_(MazeMap::builtin(options.maze)) {
+    : options_(options), course_(false), maze_(options_map(options)) {
   core::check(options.max_steps >= 0, "PointMazeEnv: max_steps must be >= 0");
   for (const std::optional<Cell>& c : {options.goal_cell, options.reset_cell}) {
     core::check(!c || !maze_.is_wall(*c), "PointMazeEnv: goal_cell / reset_cell must be a free cell of the map");
   }
   spec_.name = env_name(options);
   spec_.obs_dim = 8;
-  spec_.max_steps = options.max_steps > 0 ? options.max_steps : default_max_steps(options.maze);
+  spec_.max_steps = options.max_steps > 0 ? options.max_steps : options.map.empty() ? default_max_steps(options.maze) : 0;
   init_common(options.walls);
 }
 

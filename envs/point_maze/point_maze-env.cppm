@@ -33,10 +33,11 @@ enum class RewardType { sparse, dense };
 /// Options of the Gymnasium-Robotics PointMaze_*-v3 envs (defaults are Gymnasium-Robotics').
 struct PointMazeOptions {
   MazeId maze = MazeId::umaze;
+  std::vector<std::string> map;   // non-empty: a custom map (MazeMap::parse rows) instead of `maze`
   RewardType reward_type = RewardType::sparse;
   bool continuing_task = true;    // false: terminated when the goal is reached
   bool reset_target = false;      // with continuing_task: draw a new goal once this one is reached
-  int max_steps = 0;              // 0: default_max_steps(maze) (300 / 300 / 600 / 800)
+  int max_steps = 0;              // 0: default_max_steps(maze) (300 / 300 / 600 / 800); no cap for a custom map
   std::optional<Cell> goal_cell;  // reset option "goal_cell" applied at every reset (noise still added)
   std::optional<Cell> reset_cell; // reset option "reset_cell" applied at every reset (noise still added)
   bool walls = true;              // false: the bare point.xml plane (the golden free-space runs)

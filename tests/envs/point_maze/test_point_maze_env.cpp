@@ -128,3 +128,25 @@ TEST(PointMazeEnvDeathTest, SetStateChecksSizes) {
   EXPECT_DEATH(env.set_state(d, 0, two, two, three), "aux");
   EXPECT_DEATH(env.set_state(d, 1, two, two), "out of range");
 }
+
+// Gymnasium-Robotics' own test map: one goal cell, three reset cells; the reset_cell option.
+TEST(PointMazeEnv, CustomMapAndResetCellOption) {
+  pm::PointMazeOptions o;
+  o.map = {"####", "#rr#", "#rg#", "####"};
+  pm::PointMazeEnv env(o);
+  EXPECT_EQ(env.spec().name, "pointmaze-custom");
+  EXPECT_EQ(env.spec().max_steps, 0);  // no TimeLimit for a custom map unless asked
+  auto d = env.make_data(500);
+  env.reset(d, 42);
+  for (int i = 0; i < d.n_envs; ++i) {
+    EXPECT_EQ(env.maze().cell_of(env.goal(d, i)), (pm::Cell{2, 2}));
+    const pm::Cell s = env.maze().cell_of({d.qpos[2 * i], d.qpos[2 * i + 1]});
+    EXPECT_NE(s, (pm::Cell{2, 2}));
+  }
+  o.reset_cell = pm::Cell{1, 2};
+  pm::PointMazeEnv fixed(o);
+  fixed.reset(d, 42);
+  for (int i = 0; i < d.n_envs; ++i) {
+    EXPECT_EQ(fixed.maze().cell_of({d.qpos[2 * i], d.qpos[2 * i + 1]}), (pm::Cell{1, 2}));
+  }
+}
