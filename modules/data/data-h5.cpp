@@ -48,10 +48,14 @@ struct Opened {
 };
 
 core::Expected<Opened> open_dataset(hid_t loc, const std::string& name, std::uint64_t max_elements) {
-  if (kind_of(loc, name) != Kind::dataset) return core::make_error(core::ErrorCode::not_found, "missing dataset '" + name + "'");
   Opened o;
-  o.dset = Handle(H5Dopen2(loc, name.c_str(), H5P_DEFAULT), H5Dclose);
-  if (!o.dset.valid()) return h5_error("cannot open dataset '" + name + "'");
+  // Open first and ask what the link is only on failure: a name lookup costs as much as the open.
+  o.dset = Handle(name.find('/') == std::string::npos ? H5Dopen2(loc, name.c_str(), H5P_DEFAULT) : -1, H5Dclose);
+  if (!o.dset.valid()) {
+    H5Eclear2(H5E_DEFAULT);
+    if (kind_of(loc, name) != Kind::dataset) return core::make_error(core::ErrorCode::not_found, "missing dataset '" + name + "'");
+    return h5_error("cannot open dataset '" + name + "'");
+  }
   o.type = Handle(H5Dget_type(o.dset.id()), H5Tclose);
   o.space = Handle(H5Dget_space(o.dset.id()), H5Sclose);
   if (!o.type.valid() || !o.space.valid()) return h5_error("cannot read the type of '" + name + "'");
@@ -72,9 +76,11 @@ core::Expected<Opened> open_dataset(hid_t loc, const std::string& name, std::uin
   // unfiltered data must fit its storage, deflated data cannot expand more than ~1032:1.
   const std::uint64_t want = o.numel * H5Tget_size(o.type.id());
   const std::uint64_t stored = H5Dget_storage_size(o.dset.id());
-  Handle dcpl(H5Dget_create_plist(o.dset.id()), H5Pclose);
-  const int filters = dcpl.valid() ? H5Pget_nfilters(dcpl.id()) : 0;
-  const std::uint64_t bound = filters > 0 ? stored * 1100 + 4096 : std::max<std::uint64_t>(stored, 1u << 20);
+  std::uint64_t bound = std::max<std::uint64_t>(stored, 1u << 20);
+  if (want > bound) {  // only then is the (costly) creation property list worth copying
+    Handle dcpl(H5Dget_create_plist(o.dset.id()), H5Pclose);
+    if (dcpl.valid() && H5Pget_nfilters(dcpl.id()) > 0) bound = stored * 1100 + 4096;
+  }
   if (want > bound)
     return core::make_error(core::ErrorCode::corrupt, "'" + name + "' declares shape " + shape_text(o.shape) + " (" +
                                                           std::to_string(want) + " bytes) but stores only " +
@@ -174,9 +180,12 @@ core::Expected<Handle> create_file(const std::string& path) {
 }
 
 core::Expected<Handle> open_group(hid_t loc, const std::string& name) {
-  if (kind_of(loc, name) != Kind::group) return core::make_error(core::ErrorCode::not_found, "missing group '" + name + "'");
-  Handle g(H5Gopen2(loc, name.c_str(), H5P_DEFAULT), H5Gclose);
-  if (!g.valid()) return h5_error("cannot open group '" + name + "'");
+  Handle g(name.find('/') == std::string::npos ? H5Gopen2(loc, name.c_str(), H5P_DEFAULT) : -1, H5Gclose);
+  if (!g.valid()) {
+    H5Eclear2(H5E_DEFAULT);
+    if (kind_of(loc, name) != Kind::group) return core::make_error(core::ErrorCode::not_found, "missing group '" + name + "'");
+    return h5_error("cannot open group '" + name + "'");
+  }
   return g;
 }
 
@@ -194,14 +203,15 @@ Kind kind_of(hid_t loc, const std::string& name) {
     H5Eclear2(H5E_DEFAULT);
     return Kind::missing;
   }
-  Handle o(H5Oopen(loc, name.c_str(), H5P_DEFAULT), H5Oclose);
-  if (!o.valid()) {
+  // Object info by name reads only the header, unlike H5Oopen, which is most of a read's cost.
+  H5O_info_t info;
+  if (H5Oget_info_by_name2(loc, name.c_str(), &info, H5O_INFO_BASIC, H5P_DEFAULT) < 0) {
     H5Eclear2(H5E_DEFAULT);
     return Kind::other;
   }
-  switch (H5Iget_type(o.id())) {
-    case H5I_GROUP: return Kind::group;
-    case H5I_DATASET: return Kind::dataset;
+  switch (info.type) {
+    case H5O_TYPE_GROUP: return Kind::group;
+    case H5O_TYPE_DATASET: return Kind::dataset;
     default: return Kind::other;
   }
 }
