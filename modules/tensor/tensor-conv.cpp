@@ -107,7 +107,7 @@ void conv_wgrad(const ConvDims& d, T* dw, const T* dy, const T* x) {
 }
 
 template <class T>
-void init_bias(View<T> out, View<const T> bias, const char* op) {
+void init_bias(View<T> out, In<T> bias, const char* op) {
   const I64 B = out.shape[0], C = out.shape[1], L = out.shape[2];
   if (bias.data == nullptr) {
     std::fill(out.data, out.data + out.numel(), T(0));
@@ -119,7 +119,7 @@ void init_bias(View<T> out, View<const T> bias, const char* op) {
 }
 
 template <class T>
-void bias_grad(View<T> dbias, View<const T> dout) {
+void bias_grad(View<T> dbias, In<T> dout) {
   const I64 B = dout.shape[0], C = dout.shape[1], L = dout.shape[2];
   check_shapes(dbias.shape == Shape{C}, "conv backward", "dbias must be (out channels) (dbias, dout)", dbias.shape,
                dout.shape);
@@ -156,14 +156,14 @@ I64 conv_transpose1d_out_length(I64 length, I64 kernel, int stride, int padding)
 }
 
 template <class T>
-void conv1d_forward(View<T> out, View<const T> x, View<const T> w, View<const T> bias, int stride, int padding) {
+void conv1d_forward(View<T> out, In<T> x, In<T> w, In<T> bias, int stride, int padding) {
   const ConvDims d = conv_dims(out.shape, x.shape, w.shape, stride, padding, "conv1d_forward");
   init_bias(out, bias, "conv1d_forward");
   conv_gather(d, out.data, x.data, w.data);
 }
 
 template <class T>
-void conv1d_backward(View<T> dx, View<T> dw, View<T> dbias, View<const T> dout, View<const T> x, View<const T> w,
+void conv1d_backward(View<T> dx, View<T> dw, View<T> dbias, In<T> dout, In<T> x, In<T> w,
                      int stride, int padding) {
   const ConvDims d = conv_dims(dout.shape, x.shape, w.shape, stride, padding, "conv1d_backward");
   if (dbias.data != nullptr) bias_grad<T>(dbias, dout);
@@ -180,7 +180,7 @@ void conv1d_backward(View<T> dx, View<T> dw, View<T> dbias, View<const T> dout, 
 // conv_transpose1d(x, w) with w (I_T, O_T, K) is the input gradient of a conv1d whose weight is w
 // read as (out = I_T, in = O_T, K), whose output is x and whose input is the transpose's output.
 template <class T>
-void conv_transpose1d_forward(View<T> out, View<const T> x, View<const T> w, View<const T> bias, int stride,
+void conv_transpose1d_forward(View<T> out, In<T> x, In<T> w, In<T> bias, int stride,
                               int padding) {
   check_shapes(out.rank() == 3 && x.rank() == 3 && w.rank() == 3 && w.shape[0] == x.shape[1],
                "conv_transpose1d_forward", "x (B, Cin, L) and w (Cin, Cout, K) disagree (x, w)", x.shape, w.shape);
@@ -193,8 +193,8 @@ void conv_transpose1d_forward(View<T> out, View<const T> x, View<const T> w, Vie
 }
 
 template <class T>
-void conv_transpose1d_backward(View<T> dx, View<T> dw, View<T> dbias, View<const T> dout, View<const T> x,
-                               View<const T> w, int stride, int padding) {
+void conv_transpose1d_backward(View<T> dx, View<T> dw, View<T> dbias, In<T> dout, In<T> x,
+                               In<T> w, int stride, int padding) {
   const ConvDims d = conv_dims(x.shape, dout.shape, w.shape, stride, padding, "conv_transpose1d_backward");
   if (dbias.data != nullptr) bias_grad<T>(dbias, dout);
   if (dx.data != nullptr) {
@@ -208,12 +208,12 @@ void conv_transpose1d_backward(View<T> dx, View<T> dw, View<T> dbias, View<const
 }
 
 #define MIMIC_TENSOR_CONV(T)                                                                                       \
-  template void conv1d_forward<T>(View<T>, View<const T>, View<const T>, View<const T>, int, int);                 \
-  template void conv1d_backward<T>(View<T>, View<T>, View<T>, View<const T>, View<const T>, View<const T>, int,    \
+  template void conv1d_forward<T>(View<T>, In<T>, In<T>, In<T>, int, int);                 \
+  template void conv1d_backward<T>(View<T>, View<T>, View<T>, In<T>, In<T>, In<T>, int,    \
                                    int);                                                                           \
-  template void conv_transpose1d_forward<T>(View<T>, View<const T>, View<const T>, View<const T>, int, int);       \
-  template void conv_transpose1d_backward<T>(View<T>, View<T>, View<T>, View<const T>, View<const T>,              \
-                                             View<const T>, int, int);
+  template void conv_transpose1d_forward<T>(View<T>, In<T>, In<T>, In<T>, int, int);       \
+  template void conv_transpose1d_backward<T>(View<T>, View<T>, View<T>, In<T>, In<T>,              \
+                                             In<T>, int, int);
 
 MIMIC_TENSOR_CONV(float)
 MIMIC_TENSOR_CONV(double)

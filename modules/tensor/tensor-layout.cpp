@@ -33,7 +33,7 @@ MatDims op_dims(const Shape& s, Trans t) {  // sizes of op(X) for the last two a
 }  // namespace
 
 template <class T>
-void matmul(View<T> out, View<const T> a, View<const T> b, Trans ta, Trans tb, bool accumulate) {
+void matmul(View<T> out, In<T> a, In<T> b, Trans ta, Trans tb, bool accumulate) {
   check_shapes(a.rank() == 2 && b.rank() == 2 && out.rank() == 2, "matmul", "operands must be rank 2 (a, b)",
                a.shape, b.shape);
   const MatDims da = op_dims(a.shape, ta), db = op_dims(b.shape, tb);
@@ -46,7 +46,7 @@ void matmul(View<T> out, View<const T> a, View<const T> b, Trans ta, Trans tb, b
 }
 
 template <class T>
-void bmm(View<T> out, View<const T> a, View<const T> b, Trans ta, Trans tb, bool accumulate) {
+void bmm(View<T> out, In<T> a, In<T> b, Trans ta, Trans tb, bool accumulate) {
   check_shapes(a.rank() == 3 && (b.rank() == 3 || b.rank() == 2) && out.rank() == 3, "bmm",
                "a must be rank 3 and b rank 3 or 2 (a, b)", a.shape, b.shape);
   const I64 batch = a.shape[0];
@@ -65,7 +65,7 @@ void bmm(View<T> out, View<const T> a, View<const T> b, Trans ta, Trans tb, bool
 }
 
 template <class T>
-void linear(View<T> out, View<const T> x, View<const T> w, View<const T> bias) {
+void linear(View<T> out, In<T> x, In<T> w, In<T> bias) {
   check_shapes(w.rank() == 2 && x.rank() >= 1 && x.shape[-1] == w.shape[1], "linear",
                "x's last size must equal w's in-features (x, w)", x.shape, w.shape);
   check_shapes(out.shape == x.shape.with(-1, w.shape[0]), "linear", "out must be x with out-features (out, x)",
@@ -85,7 +85,7 @@ void linear(View<T> out, View<const T> x, View<const T> w, View<const T> bias) {
 }
 
 template <class T>
-void transpose(View<T> out, View<const T> x, bool accumulate) {
+void transpose(View<T> out, In<T> x, bool accumulate) {
   check_shapes(x.rank() >= 2, "transpose", "x must have rank ≥ 2 (x, out)", x.shape, out.shape);
   Shape want = x.shape;
   std::swap(want.dims[want.rank - 2], want.dims[want.rank - 1]);
@@ -110,7 +110,7 @@ void transpose(View<T> out, View<const T> x, bool accumulate) {
 }
 
 template <class T>
-void concat(View<T> out, std::span<const View<const T>> parts, int axis) {
+void concat(View<T> out, std::span<const In<T>> parts, int axis) {
   core::check(!parts.empty(), "concat: no parts");
   const int ax = out.shape.axis_index(axis);
   I64 total = 0;
@@ -133,7 +133,7 @@ void concat(View<T> out, std::span<const View<const T>> parts, int axis) {
 }
 
 template <class T>
-void slice(View<T> out, View<const T> x, int axis, I64 start, bool accumulate) {
+void slice(View<T> out, In<T> x, int axis, I64 start, bool accumulate) {
   const int ax = x.shape.axis_index(axis);
   const I64 len = out.shape.rank == x.shape.rank ? out.shape[ax] : -1;
   check_shapes(len >= 0 && out.shape == x.shape.with(ax, len) && start >= 0 && start + len <= x.shape[ax], "slice",
@@ -151,7 +151,7 @@ void slice(View<T> out, View<const T> x, int axis, I64 start, bool accumulate) {
 }
 
 template <class T>
-void slice_backward(View<T> dx, View<const T> dy, int axis, I64 start) {
+void slice_backward(View<T> dx, In<T> dy, int axis, I64 start) {
   const int ax = dx.shape.axis_index(axis);
   const I64 len = dy.shape.rank == dx.shape.rank ? dy.shape[ax] : -1;
   check_shapes(len >= 0 && dy.shape == dx.shape.with(ax, len) && start >= 0 && start + len <= dx.shape[ax],
@@ -165,7 +165,7 @@ void slice_backward(View<T> dx, View<const T> dy, int axis, I64 start) {
 }
 
 template <class T>
-void gather_rows(View<T> out, View<const T> x, std::span<const I64> index) {
+void gather_rows(View<T> out, In<T> x, std::span<const I64> index) {
   check_shapes(x.rank() >= 1 && out.shape == x.shape.with(0, I64(index.size())), "gather_rows",
                "out must be x with index.size() rows (out, x)", out.shape, x.shape);
   const I64 row = x.shape.inner(0), n = x.shape[0];
@@ -176,7 +176,7 @@ void gather_rows(View<T> out, View<const T> x, std::span<const I64> index) {
 }
 
 template <class T>
-void gather_rows_backward(View<T> dx, View<const T> dy, std::span<const I64> index) {
+void gather_rows_backward(View<T> dx, In<T> dy, std::span<const I64> index) {
   check_shapes(dx.rank() >= 1 && dy.shape == dx.shape.with(0, I64(index.size())), "gather_rows_backward",
                "dy must be dx with index.size() rows (dy, dx)", dy.shape, dx.shape);
   const I64 row = dx.shape.inner(0), n = dx.shape[0];
@@ -189,7 +189,7 @@ void gather_rows_backward(View<T> dx, View<const T> dy, std::span<const I64> ind
 }
 
 template <class T>
-void gather_last(View<T> out, View<const T> x, std::span<const I64> index) {
+void gather_last(View<T> out, In<T> x, std::span<const I64> index) {
   check_shapes(x.rank() >= 1 && out.numel() == x.shape.outer(-1) && I64(index.size()) == out.numel(),
                "gather_last", "out and index need one entry per row of x (out, x)", out.shape, x.shape);
   const I64 n = x.shape[-1];
@@ -200,7 +200,7 @@ void gather_last(View<T> out, View<const T> x, std::span<const I64> index) {
 }
 
 template <class T>
-void gather_last_backward(View<T> dx, View<const T> dy, std::span<const I64> index) {
+void gather_last_backward(View<T> dx, In<T> dy, std::span<const I64> index) {
   check_shapes(dx.rank() >= 1 && dy.numel() == dx.shape.outer(-1) && I64(index.size()) == dy.numel(),
                "gather_last_backward", "dy and index need one entry per row of dx (dy, dx)", dy.shape, dx.shape);
   const I64 n = dx.shape[-1];
@@ -211,7 +211,7 @@ void gather_last_backward(View<T> dx, View<const T> dy, std::span<const I64> ind
 }
 
 template <class T>
-void log_softmax(View<T> out, View<const T> x) {
+void log_softmax(View<T> out, In<T> x) {
   check_shapes(out.shape == x.shape && x.rank() >= 1, "log_softmax", "out and x differ", out.shape, x.shape);
   const I64 n = x.shape[-1], rows = x.shape.outer(-1);
   for (I64 r = 0; r < rows; ++r) {
@@ -227,7 +227,7 @@ void log_softmax(View<T> out, View<const T> x) {
 }
 
 template <class T>
-void log_softmax_backward(View<T> dx, View<const T> y, View<const T> dy) {
+void log_softmax_backward(View<T> dx, In<T> y, In<T> dy) {
   check_shapes(dx.shape == y.shape && dy.shape == y.shape && y.rank() >= 1, "log_softmax_backward",
                "dx/dy and y differ", dx.shape, y.shape);
   const I64 n = y.shape[-1], rows = y.shape.outer(-1);
@@ -242,19 +242,19 @@ void log_softmax_backward(View<T> dx, View<const T> y, View<const T> dy) {
 }
 
 #define MIMIC_TENSOR_LAYOUT(T)                                                                          \
-  template void matmul<T>(View<T>, View<const T>, View<const T>, Trans, Trans, bool);                   \
-  template void bmm<T>(View<T>, View<const T>, View<const T>, Trans, Trans, bool);                      \
-  template void linear<T>(View<T>, View<const T>, View<const T>, View<const T>);                        \
-  template void transpose<T>(View<T>, View<const T>, bool);                                             \
-  template void concat<T>(View<T>, std::span<const View<const T>>, int);                                \
-  template void slice<T>(View<T>, View<const T>, int, I64, bool);                                       \
-  template void slice_backward<T>(View<T>, View<const T>, int, I64);                                    \
-  template void gather_rows<T>(View<T>, View<const T>, std::span<const I64>);                           \
-  template void gather_rows_backward<T>(View<T>, View<const T>, std::span<const I64>);                  \
-  template void gather_last<T>(View<T>, View<const T>, std::span<const I64>);                           \
-  template void gather_last_backward<T>(View<T>, View<const T>, std::span<const I64>);                  \
-  template void log_softmax<T>(View<T>, View<const T>);                                                 \
-  template void log_softmax_backward<T>(View<T>, View<const T>, View<const T>);
+  template void matmul<T>(View<T>, In<T>, In<T>, Trans, Trans, bool);                   \
+  template void bmm<T>(View<T>, In<T>, In<T>, Trans, Trans, bool);                      \
+  template void linear<T>(View<T>, In<T>, In<T>, In<T>);                        \
+  template void transpose<T>(View<T>, In<T>, bool);                                             \
+  template void concat<T>(View<T>, std::span<const In<T>>, int);                                \
+  template void slice<T>(View<T>, In<T>, int, I64, bool);                                       \
+  template void slice_backward<T>(View<T>, In<T>, int, I64);                                    \
+  template void gather_rows<T>(View<T>, In<T>, std::span<const I64>);                           \
+  template void gather_rows_backward<T>(View<T>, In<T>, std::span<const I64>);                  \
+  template void gather_last<T>(View<T>, In<T>, std::span<const I64>);                           \
+  template void gather_last_backward<T>(View<T>, In<T>, std::span<const I64>);                  \
+  template void log_softmax<T>(View<T>, In<T>);                                                 \
+  template void log_softmax_backward<T>(View<T>, In<T>, In<T>);
 
 MIMIC_TENSOR_LAYOUT(float)
 MIMIC_TENSOR_LAYOUT(double)

@@ -23,7 +23,7 @@ bool broadcasts_to(const Shape& part, const Shape& out) {
 
 // out[i] = f(a[i mod na], b[i mod nb]); na and nb are suffix sizes of n, so the smaller divides the larger.
 template <class T, class F>
-void apply_binary(View<T> out, View<const T> a, View<const T> b, F f) {
+void apply_binary(View<T> out, In<T> a, In<T> b, F f) {
   const I64 n = out.numel(), na = a.numel(), nb = b.numel();
   if (n == 0) return;
   if (na == n && nb == n) {
@@ -52,13 +52,13 @@ T softplus_of(T x) {  // ln(1 + eˣ) = max(x, 0) + ln(1 + e^−|x|): no overflow
 }
 
 template <class T, class F>
-void apply_unary(View<T> out, View<const T> x, F f) {
+void apply_unary(View<T> out, In<T> x, F f) {
   const I64 n = out.numel();
   for (I64 i = 0; i < n; ++i) out.data[i] = f(x.data[i]);
 }
 
 template <class T, class F>
-void apply_unary_backward(View<T> dx, View<const T> x, View<const T> y, View<const T> dy, F f) {
+void apply_unary_backward(View<T> dx, In<T> x, In<T> y, In<T> dy, F f) {
   const I64 n = dx.numel();
   for (I64 i = 0; i < n; ++i) dx.data[i] += f(x.data[i], y.data[i], dy.data[i]);
 }
@@ -66,7 +66,7 @@ void apply_unary_backward(View<T> dx, View<const T> x, View<const T> y, View<con
 // out (outer x inner) = scale·Σ_a x (outer x n x inner) [+ out]. Inner rows are summed in order
 // a = 0..n-1 through a stack chunk, so the result is deterministic and no buffer is allocated.
 template <class T>
-void reduce_axis(View<T> out, View<const T> x, int axis, T scale, bool accumulate, const char* op) {
+void reduce_axis(View<T> out, In<T> x, int axis, T scale, bool accumulate, const char* op) {
   const int ax = x.shape.axis_index(axis);
   check_shapes(out.shape == x.shape.without(ax) || out.shape == x.shape.with(ax, 1), op,
                "out must be x without the axis (or with it set to 1)", out.shape, x.shape);
@@ -103,7 +103,7 @@ void reduce_axis(View<T> out, View<const T> x, int axis, T scale, bool accumulat
 }  // namespace
 
 template <class T>
-void binary(Binary op, View<T> out, View<const T> a, View<const T> b) {
+void binary(Binary op, View<T> out, In<T> a, In<T> b) {
   check_shapes(broadcasts_to<T>(a.shape, out.shape), "binary", "a does not broadcast to out", a.shape, out.shape);
   check_shapes(broadcasts_to<T>(b.shape, out.shape), "binary", "b does not broadcast to out", b.shape, out.shape);
   switch (op) {
@@ -117,24 +117,24 @@ void binary(Binary op, View<T> out, View<const T> a, View<const T> b) {
 }
 
 template <class T>
-void add(View<T> out, View<const T> a, View<const T> b) {
+void add(View<T> out, In<T> a, In<T> b) {
   binary<T>(Binary::add, out, a, b);
 }
 template <class T>
-void sub(View<T> out, View<const T> a, View<const T> b) {
+void sub(View<T> out, In<T> a, In<T> b) {
   binary<T>(Binary::sub, out, a, b);
 }
 template <class T>
-void mul(View<T> out, View<const T> a, View<const T> b) {
+void mul(View<T> out, In<T> a, In<T> b) {
   binary<T>(Binary::mul, out, a, b);
 }
 template <class T>
-void div(View<T> out, View<const T> a, View<const T> b) {
+void div(View<T> out, In<T> a, In<T> b) {
   binary<T>(Binary::div, out, a, b);
 }
 
 template <class T>
-void unary(Unary op, View<T> out, View<const T> x) {
+void unary(Unary op, View<T> out, In<T> x) {
   check_shapes(out.shape == x.shape, "unary", "out and x differ", out.shape, x.shape);
   switch (op) {
     case Unary::neg: return apply_unary(out, x, [](T v) { return -v; });
@@ -152,7 +152,7 @@ void unary(Unary op, View<T> out, View<const T> x) {
 }
 
 template <class T>
-void unary_backward(Unary op, View<T> dx, View<const T> x, View<const T> y, View<const T> dy) {
+void unary_backward(Unary op, View<T> dx, In<T> x, In<T> y, In<T> dy) {
   check_shapes(dx.shape == x.shape, "unary_backward", "dx and x differ", dx.shape, x.shape);
   check_shapes(dy.shape == x.shape, "unary_backward", "dy and x differ", dy.shape, x.shape);
   check_shapes(y.shape == x.shape, "unary_backward", "y and x differ", y.shape, x.shape);
@@ -179,20 +179,20 @@ void unary_backward(Unary op, View<T> dx, View<const T> x, View<const T> y, View
 }
 
 template <class T>
-void clamp(View<T> out, View<const T> x, T lo, T hi) {
+void clamp(View<T> out, In<T> x, T lo, T hi) {
   check_shapes(out.shape == x.shape, "clamp", "out and x differ", out.shape, x.shape);
   apply_unary(out, x, [lo, hi](T v) { return std::min(std::max(v, lo), hi); });
 }
 
 template <class T>
-void clamp_backward(View<T> dx, View<const T> x, View<const T> dy, T lo, T hi) {
+void clamp_backward(View<T> dx, In<T> x, In<T> dy, T lo, T hi) {
   check_shapes(dx.shape == x.shape && dy.shape == x.shape, "clamp_backward", "dx/dy and x differ", dx.shape,
                x.shape);
   apply_unary_backward(dx, x, x, dy, [lo, hi](T u, T, T g) { return u >= lo && u <= hi ? g : T(0); });
 }
 
 template <class T>
-void axpby(View<T> out, T alpha, View<const T> x, T beta) {
+void axpby(View<T> out, T alpha, In<T> x, T beta) {
   check_shapes(out.numel() == x.numel(), "axpby", "element counts differ", out.shape, x.shape);
   const I64 n = out.numel();
   if (beta == T(0)) {
@@ -203,7 +203,7 @@ void axpby(View<T> out, T alpha, View<const T> x, T beta) {
 }
 
 template <class T>
-void add_scalar(View<T> out, View<const T> x, T c) {
+void add_scalar(View<T> out, In<T> x, T c) {
   check_shapes(out.shape == x.shape, "add_scalar", "out and x differ", out.shape, x.shape);
   apply_unary(out, x, [c](T v) { return v + c; });
 }
@@ -214,7 +214,7 @@ void fill(View<T> out, T value) {
 }
 
 template <class T>
-void copy(View<T> out, View<const T> x) {
+void copy(View<T> out, In<T> x) {
   check_shapes(out.numel() == x.numel(), "copy", "element counts differ", out.shape, x.shape);
   if (out.numel() > 0 && out.data != x.data) std::memmove(out.data, x.data, sizeof(T) * std::size_t(out.numel()));
 }
@@ -234,19 +234,19 @@ T sum_all(View<const T> x) {
 }
 
 template <class T>
-void sum_axis(View<T> out, View<const T> x, int axis, bool accumulate) {
+void sum_axis(View<T> out, In<T> x, int axis, bool accumulate) {
   reduce_axis<T>(out, x, axis, T(1), accumulate, "sum_axis");
 }
 
 template <class T>
-void mean_axis(View<T> out, View<const T> x, int axis, bool accumulate) {
+void mean_axis(View<T> out, In<T> x, int axis, bool accumulate) {
   const I64 n = x.shape[axis];
   core::check(n > 0, "mean_axis: empty axis");
   reduce_axis<T>(out, x, axis, T(1) / T(n), accumulate, "mean_axis");
 }
 
 template <class T>
-void max_axis(View<T> out, View<const T> x, int axis) {
+void max_axis(View<T> out, In<T> x, int axis) {
   const int ax = x.shape.axis_index(axis);
   check_shapes(out.shape == x.shape.without(ax) || out.shape == x.shape.with(ax, 1), "max_axis",
                "out must be x without the axis (or with it set to 1)", out.shape, x.shape);
@@ -263,7 +263,7 @@ void max_axis(View<T> out, View<const T> x, int axis) {
 }
 
 template <class T>
-void broadcast_axis(View<T> out, View<const T> x, int axis, T scale, bool accumulate) {
+void broadcast_axis(View<T> out, In<T> x, int axis, T scale, bool accumulate) {
   const int ax = out.shape.axis_index(axis);
   check_shapes(x.shape == out.shape.without(ax) || x.shape == out.shape.with(ax, 1), "broadcast_axis",
                "x must be out without the axis (or with it set to 1)", x.shape, out.shape);
@@ -282,7 +282,7 @@ void broadcast_axis(View<T> out, View<const T> x, int axis, T scale, bool accumu
 }
 
 template <class T>
-void reduce_leading(View<T> out, View<const T> x, bool accumulate) {
+void reduce_leading(View<T> out, In<T> x, bool accumulate) {
   check_shapes(broadcasts_to<T>(out.shape, x.shape), "reduce_leading", "out is not a suffix of x", out.shape,
                x.shape);
   const I64 n = out.numel(), rows = n == 0 ? 0 : x.numel() / n;
@@ -294,7 +294,7 @@ void reduce_leading(View<T> out, View<const T> x, bool accumulate) {
 }
 
 template <class T>
-void broadcast_leading(View<T> out, View<const T> x, bool accumulate) {
+void broadcast_leading(View<T> out, In<T> x, bool accumulate) {
   check_shapes(broadcasts_to<T>(x.shape, out.shape), "broadcast_leading", "x is not a suffix of out", x.shape,
                out.shape);
   const I64 n = x.numel(), rows = n == 0 ? 0 : out.numel() / n;
@@ -309,27 +309,27 @@ void broadcast_leading(View<T> out, View<const T> x, bool accumulate) {
 }
 
 #define MIMIC_TENSOR_OPS(T)                                                                         \
-  template void binary<T>(Binary, View<T>, View<const T>, View<const T>);                           \
-  template void add<T>(View<T>, View<const T>, View<const T>);                                      \
-  template void sub<T>(View<T>, View<const T>, View<const T>);                                      \
-  template void mul<T>(View<T>, View<const T>, View<const T>);                                      \
-  template void div<T>(View<T>, View<const T>, View<const T>);                                      \
-  template void unary<T>(Unary, View<T>, View<const T>);                                            \
-  template void unary_backward<T>(Unary, View<T>, View<const T>, View<const T>, View<const T>);     \
-  template void clamp<T>(View<T>, View<const T>, T, T);                                             \
-  template void clamp_backward<T>(View<T>, View<const T>, View<const T>, T, T);                     \
-  template void axpby<T>(View<T>, T, View<const T>, T);                                             \
-  template void add_scalar<T>(View<T>, View<const T>, T);                                           \
+  template void binary<T>(Binary, View<T>, In<T>, In<T>);                           \
+  template void add<T>(View<T>, In<T>, In<T>);                                      \
+  template void sub<T>(View<T>, In<T>, In<T>);                                      \
+  template void mul<T>(View<T>, In<T>, In<T>);                                      \
+  template void div<T>(View<T>, In<T>, In<T>);                                      \
+  template void unary<T>(Unary, View<T>, In<T>);                                            \
+  template void unary_backward<T>(Unary, View<T>, In<T>, In<T>, In<T>);     \
+  template void clamp<T>(View<T>, In<T>, T, T);                                             \
+  template void clamp_backward<T>(View<T>, In<T>, In<T>, T, T);                     \
+  template void axpby<T>(View<T>, T, In<T>, T);                                             \
+  template void add_scalar<T>(View<T>, In<T>, T);                                           \
   template void fill<T>(View<T>, T);                                                                \
-  template void copy<T>(View<T>, View<const T>);                                                    \
+  template void copy<T>(View<T>, In<T>);                                                    \
   template bool all_finite<T>(View<const T>);                                                       \
   template T sum_all<T>(View<const T>);                                                             \
-  template void sum_axis<T>(View<T>, View<const T>, int, bool);                                     \
-  template void mean_axis<T>(View<T>, View<const T>, int, bool);                                    \
-  template void max_axis<T>(View<T>, View<const T>, int);                                           \
-  template void broadcast_axis<T>(View<T>, View<const T>, int, T, bool);                            \
-  template void reduce_leading<T>(View<T>, View<const T>, bool);                                    \
-  template void broadcast_leading<T>(View<T>, View<const T>, bool);
+  template void sum_axis<T>(View<T>, In<T>, int, bool);                                     \
+  template void mean_axis<T>(View<T>, In<T>, int, bool);                                    \
+  template void max_axis<T>(View<T>, In<T>, int);                                           \
+  template void broadcast_axis<T>(View<T>, In<T>, int, T, bool);                            \
+  template void reduce_leading<T>(View<T>, In<T>, bool);                                    \
+  template void broadcast_leading<T>(View<T>, In<T>, bool);
 
 MIMIC_TENSOR_OPS(float)
 MIMIC_TENSOR_OPS(double)

@@ -54,6 +54,11 @@ struct View {
   }
 };
 
+/// A const-view kernel parameter that takes no part in template deduction: kernels deduce T from
+/// their mutable output and accept mutable views (or tensors' views) as inputs.
+template <class T>
+using In = std::type_identity_t<View<const T>>;
+
 /// An owning, contiguous, row-major tensor. Resizing keeps capacity, so a tensor reused with the
 /// same or a smaller shape never reallocates.
 template <class T>

@@ -183,6 +183,16 @@ TEST(Elementwise, AxpbyFillCopyAndFiniteFlag) {
   EXPECT_EQ(out, x);
 }
 
+TEST(Tensor, KernelsDeduceTheScalarFromTheOutput) {
+  mt::Tensor a(Shape{2, 3}, 2.0f), b(Shape{3}, 0.5f), out(Shape{2, 3});
+  mt::add(out.view(), a.view(), b.view());  // mutable views convert to inputs without <float>
+  mt::unary(mt::Unary::square, out.view(), out.view());
+  for (std::int64_t i = 0; i < 6; ++i) EXPECT_EQ(out[i], 6.25f);
+  mt::TensorD m(Shape{2, 2}, 1.0), r(Shape{2, 2});
+  mt::matmul(r.view(), m.view(), m.view());
+  EXPECT_EQ(r[0], 2.0);
+}
+
 TEST(Tensor, OwningTensorAndViews) {
   mt::Tensor t(Shape{2, 3}, 1.5f);
   EXPECT_EQ(t.numel(), 6);
