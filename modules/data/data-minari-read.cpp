@@ -83,6 +83,7 @@ void read_action_space(const std::string& text, Metadata& m) {
 struct Header {
   std::optional<std::int64_t> total_episodes, total_steps, obs_dim, act_dim;
   std::optional<bool> final_observation;
+  std::set<std::string> from_json;  // keys metadata.json set; root attributes do not override them
 };
 
 // One metadata field, from metadata.json or a root attribute; `text` is the value as text.
@@ -118,6 +119,7 @@ core::Expected<void> read_json_metadata(const std::string& path, Metadata& m, He
     std::optional<std::int64_t> integer;
     if (value.is_number_integer()) integer = value.get<std::int64_t>();
     apply_field(key, value.is_string() ? value.get<std::string>() : value.dump(), integer, m, h);
+    h.from_json.insert(key);
   }
   return {};
 }
@@ -143,8 +145,8 @@ void read_root_attributes(h5::Id root, Metadata& m, Header& h, bool fill_only) {
     } else {
       continue;
     }
-    // With a metadata.json, root attributes only add what the JSON did not say.
-    if (fill_only && m.extra.count(name) != 0) continue;
+    // With a metadata.json (what Minari itself reads), root attributes only add what it did not say.
+    if (fill_only && h.from_json.count(name) != 0) continue;
     apply_field(name, text, integer, m, h);
   }
 }

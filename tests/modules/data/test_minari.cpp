@@ -234,3 +234,30 @@ TEST(Minari, EpisodeCountWithoutMetadataScansNumerically) {
   EXPECT_EQ(d->episodes[10].observations[2], 1000.0);
   EXPECT_EQ(d->episodes[2].observations[2], 200.0);
 }
+
+TEST(Minari, MetadataJsonWithPythonSpecialTokens) {
+  // Python's json.dump writes NaN/Infinity as bare tokens, at the top level and inside the
+  // space strings; the reader must accept both.
+  const std::string dir = test_support::scratch_dir() + "/py";
+  const Dataset d = test_support::synthetic(2);
+  ASSERT_TRUE(mimic::data::write_minari_dir(dir, d));
+  const std::string meta = R"({"dataset_id": "D4RL/pointmaze/umaze-v2", "total_episodes": 2, "total_steps": )" +
+                           std::to_string(mimic::data::total_steps(d)) + R"(, "data_format": "hdf5",
+    "ref_min_score": NaN, "ref_max_score": Infinity, "algorithm_name": "QIteration",
+    "action_space": "{\"type\": \"Box\", \"dtype\": \"float32\", \"shape\": [2], \"low\": [-Infinity, -1.0], \"high\": [1.0, NaN]}",
+    "description": "a \"quoted\" NaN inside a string stays text"})";
+  std::ofstream(dir + "/data/metadata.json") << meta;
+  auto back = mimic::data::read_minari(dir);
+  ASSERT_TRUE(back) << back.error().describe();
+  EXPECT_EQ(back->meta.dataset_id, "D4RL/pointmaze/umaze-v2");
+  EXPECT_EQ(back->meta.algorithm, "QIteration");
+  EXPECT_EQ(back->meta.extra.at("ref_min_score"), "NaN");
+  EXPECT_EQ(back->meta.extra.at("description"), "a \"quoted\" NaN inside a string stays text");
+  ASSERT_EQ(back->meta.action_low.size(), 2u);
+  EXPECT_TRUE(std::isinf(back->meta.action_low[0]) && back->meta.action_low[0] < 0);
+  EXPECT_TRUE(std::isnan(back->meta.action_high[1]));
+  std::ofstream(dir + "/data/metadata.json") << "{\"total_episodes\": 2,";
+  auto bad = mimic::data::read_minari(dir);
+  ASSERT_FALSE(bad);
+  EXPECT_NE(bad.error().describe().find("metadata.json is not a JSON object"), std::string::npos);
+}
