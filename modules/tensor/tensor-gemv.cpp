@@ -61,8 +61,8 @@ void gemm_dot(int m, int n, int k, T alpha, const T* a, Index lda, const T* b, I
 }
 
 // C[i, j0 : j0 + NV·W] for one row i: Σ_p A'[i, p]·B'[p, :] with NV accumulators (axpy form).
-// `last` < W makes the final vector partial (masked).
-template <class T, int NV>
+// With Partial, the final vector holds only `last` < W columns (masked loads and scalar stores).
+template <class T, int NV, bool Partial = false>
 inline void gemv_chunk(int k, const T* a, Index a_cs, const T* b, Index ldb, int last, T alpha, T beta, T* c, Out o) {
   constexpr int w = kW<T>;
   Vec<T> s[NV] = {};
@@ -71,14 +71,18 @@ inline void gemv_chunk(int k, const T* a, Index a_cs, const T* b, Index ldb, int
     const T* bp = b + p * ldb;
 #pragma clang loop unroll(full)
     for (int v = 0; v < NV - 1; ++v) s[v] += av * load(bp + v * w);
-    s[NV - 1] += av * (last == w ? load(bp + (NV - 1) * w) : load_partial(bp + (NV - 1) * w, last));
+    if constexpr (Partial) {
+      s[NV - 1] += av * load_partial(bp + (NV - 1) * w, last);
+    } else {
+      s[NV - 1] += av * load(bp + (NV - 1) * w);
+    }
   }
-  if (o.cs == 1 && last == w && beta == T(0)) {
+  if (!Partial && o.cs == 1 && beta == T(0)) {
     for (int v = 0; v < NV; ++v) store(c + v * w, alpha * s[v]);
     return;
   }
   for (int v = 0; v < NV; ++v) {
-    const int count = v == NV - 1 ? last : w;
+    const int count = Partial && v == NV - 1 ? last : w;
     for (int l = 0; l < count; ++l) put(c + (v * w + l) * o.cs, s[v][l], alpha, beta);
   }
 }
@@ -92,14 +96,18 @@ void gemv_rows(int m, int n, int k, T alpha, const T* a, Index a_rs, Index a_cs,
     const T* ai = a + i * a_rs;
     T* ci = c + i * o.rs;
     int j = 0;
+    // A wide chunk reads each B row as one sequential stream (kind to the L2 prefetcher); 16
+    // accumulators fit the 32 AVX-512 registers, 8 fit the 16 AVX2 ones.
+    constexpr int wide = kVecBytes == 64 ? 16 : 8;
+    for (; j + wide * w <= n; j += wide * w)
+      gemv_chunk<T, wide>(k, ai, a_cs, b + j, ldb, w, alpha, beta, ci + j * o.cs, o);
     for (; j + 8 * w <= n; j += 8 * w) gemv_chunk<T, 8>(k, ai, a_cs, b + j, ldb, w, alpha, beta, ci + j * o.cs, o);
     for (; j + 2 * w <= n; j += 2 * w) gemv_chunk<T, 2>(k, ai, a_cs, b + j, ldb, w, alpha, beta, ci + j * o.cs, o);
-    if (j < n) {
-      const int last = std::min(w, n - j);
-      gemv_chunk<T, 1>(k, ai, a_cs, b + j, ldb, last, alpha, beta, ci + j * o.cs, o);
-      j += last;
+    if (j + w <= n) {
+      gemv_chunk<T, 1>(k, ai, a_cs, b + j, ldb, w, alpha, beta, ci + j * o.cs, o);
+      j += w;
     }
-    if (j < n) gemv_chunk<T, 1>(k, ai, a_cs, b + j, ldb, n - j, alpha, beta, ci + j * o.cs, o);
+    if (j < n) gemv_chunk<T, 1, true>(k, ai, a_cs, b + j, ldb, n - j, alpha, beta, ci + j * o.cs, o);
   }
 }
 
