@@ -80,6 +80,7 @@ struct Chain::Impl {
   btAlignedObjectArray<btMatrix3x3> scratch_m;
   btAlignedObjectArray<btScalar> delta_r;
   btAlignedObjectArray<btVector3> delta_v;
+  double distal_mass = 0.0;  // M[n-1][n-1], constant for a serial chain (0 = not yet known)
 };
 
 Chain::Chain(const ChainDesc& desc) : impl_(std::make_unique<Impl>()) {
@@ -121,6 +122,10 @@ Chain::Chain(const ChainDesc& desc) : impl_(std::make_unique<Impl>()) {
   for (int k = 0; k < n; ++k) mb.getLink(k).m_appliedForce = to_bt(desc.gravity) * desc.links[k].body.mass;
   const double zeros[kMaxDofs] = {};
   set_state(std::span<const double>(zeros, n), std::span<const double>(zeros, n));
+  // The distal diagonal entry of M, from Bullet's full solve at q = 0 (it never changes).
+  double mass[kMaxDofs * kMaxDofs], bias[kMaxDofs];
+  mass_and_bias(std::span<double>(mass, n * n), std::span<double>(bias, n));
+  s.distal_mass = mass[n * n - 1];
 }
 
 Chain::~Chain() = default;
@@ -164,11 +169,18 @@ void Chain::inverse_mass(std::span<double> inv_mass) {
   // Unit joint forces through the cached factorisation give the columns of M^-1.
   double force[6 + kMaxDofs] = {};
   double out[6 + kMaxDofs] = {};
-  for (int c = 0; c < n; ++c) {
+  // Two joints: M11 is q-independent (the distal body's inertia about its own axis, in its own
+  // frame), so with x = M^-1 symmetric, x11 = 1/M11 + x01^2 / x00 and one solve suffices.
+  const int solves = (n == 2 && s.distal_mass > 0.0) ? 1 : n;
+  for (int c = 0; c < solves; ++c) {
     force[6 + c] = 1.0;
     mb.calcAccelerationDeltasMultiDof(force, out, s.delta_r, s.delta_v);
     force[6 + c] = 0.0;
     for (int r = 0; r < n; ++r) inv_mass[r * n + c] = out[6 + r];
+  }
+  if (solves == 1) {
+    inv_mass[1] = inv_mass[2];
+    inv_mass[3] = 1.0 / s.distal_mass + inv_mass[2] * inv_mass[2] / inv_mass[0];
   }
 }
 
