@@ -96,14 +96,16 @@ def blas_report(torch):
 
 
 def timed(step, min_time, warmup=10):
+    """Calls per second of CPU time of this thread: Google Benchmark's items_per_second is per CPU
+    second too, so time spent descheduled on a shared machine counts on neither side."""
     for _ in range(warmup):
         step()
-    n, t0 = 0, time.perf_counter()
+    n, t0 = 0, time.thread_time()
     while True:
         for _ in range(10):
             step()
         n += 10
-        dt = time.perf_counter() - t0
+        dt = time.thread_time() - t0
         if dt >= min_time:
             return n / dt
 
@@ -175,20 +177,30 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--nn-bench", default="build/bench/nn/nn_bench", help="path of the nn_bench binary")
     ap.add_argument("--min-time", type=float, default=1.0, help="seconds per workload, each side")
+    ap.add_argument("--repeat", type=int, default=2,
+                    help="alternate mimic and PyTorch runs this many times and keep each side's best rate "
+                         "(a shared machine only ever makes a run slower)")
     args = ap.parse_args()
     if not os.access(args.nn_bench, os.X_OK):
         sys.exit(f"nn_peer: {args.nn_bench}: not an executable nn_bench (build it first: cmake --build build)")
 
     peak, peak_note = cpu_peak()
-    mimic, ctx = mimic_workloads(args.nn_bench, args.min_time)
-    torch_res, extra, blas, version = torch_workloads(args.min_time)
+    mimic, torch_res, extra = {}, {}, {}
+    for _ in range(max(1, args.repeat)):
+        m, ctx = mimic_workloads(args.nn_bench, args.min_time)
+        t, e, blas, version = torch_workloads(args.min_time)
+        for dst, src in ((mimic, m), (torch_res, t), (extra, e)):
+            for k, v in src.items():
+                dst[k] = max(v, dst.get(k, 0.0))
 
     affinity = sorted(os.sched_getaffinity(0))
     print(f"# CPU affinity {affinity}; PyTorch {version}, torch.set_num_threads(1); BLAS: {blas}")
     print(f"# OPENBLAS_CORETYPE={os.environ.get('OPENBLAS_CORETYPE', '(unset)')} "
           f"OPENBLAS_L2_SIZE={os.environ.get('OPENBLAS_L2_SIZE', '(unset)')}")
     print(f"# peak: {peak_note}")
-    print(f"# nn_bench: {ctx.get('library_build_type', '?')} benchmark library, {ctx.get('num_cpus', '?')} cpus visible")
+    print(f"# nn_bench: {ctx.get('library_build_type', '?')} benchmark library, {ctx.get('num_cpus', '?')} cpus visible; "
+          f"best of {max(1, args.repeat)} alternating runs per side, {args.min_time:g} s per workload; "
+          f"load average {os.getloadavg()[0]:.1f}")
     hdr = f"{'workload':<26}{'mimic/s':>14}{'PyTorch/s':>14}{'ratio':>9}{'target':>8}{'mimic GFLOP/s':>15}{'of peak':>9}"
     print(hdr)
     print("-" * len(hdr))
