@@ -51,32 +51,32 @@ std::int64_t unet_param_count(const UnetConfig& c) {
 
 namespace {
 
-LayerParams add_layer(nn::ParamSet& ps, const std::string& name, std::initializer_list<int> wshape, int bias_len,
+LayerParams put_layer(nn::ParamSet& ps, const std::string& name, std::initializer_list<int> wshape, int bias_len,
                       int in, int out, int k) {
   const auto w = ps.add(name + ".weight", wshape);
   const auto b = ps.add(name + ".bias", {bias_len});
   return {ps.info(w).offset, ps.info(b).offset, in, out, k};
 }
 
-LayerParams add_conv(nn::ParamSet& ps, const std::string& name, int in, int out, int k) {
-  return add_layer(ps, name, {out, in, k}, out, in, out, k);
+LayerParams put_conv(nn::ParamSet& ps, const std::string& name, int in, int out, int k) {
+  return put_layer(ps, name, {out, in, k}, out, in, out, k);
 }
 
-LayerParams add_gn(nn::ParamSet& ps, const std::string& name, int c) { return add_layer(ps, name, {c}, c, c, c, 1); }
+LayerParams put_gn(nn::ParamSet& ps, const std::string& name, int c) { return put_layer(ps, name, {c}, c, c, c, 1); }
 
-LayerParams add_linear(nn::ParamSet& ps, const std::string& name, int in, int out) {
-  return add_layer(ps, name, {out, in}, out, in, out, 1);
+LayerParams put_linear(nn::ParamSet& ps, const std::string& name, int in, int out) {
+  return put_layer(ps, name, {out, in}, out, in, out, 1);
 }
 
 // ConditionalResidualBlock1D's registration order: blocks, cond_encoder, residual_conv.
-ResBlockParams add_res(nn::ParamSet& ps, const std::string& name, int in, int out, int cond, int k) {
+ResBlockParams put_res(nn::ParamSet& ps, const std::string& name, int in, int out, int cond, int k) {
   ResBlockParams r;
-  r.conv1 = add_conv(ps, name + ".blocks.0.block.0", in, out, k);
-  r.gn1 = add_gn(ps, name + ".blocks.0.block.1", out);
-  r.conv2 = add_conv(ps, name + ".blocks.1.block.0", out, out, k);
-  r.gn2 = add_gn(ps, name + ".blocks.1.block.1", out);
-  r.film = add_linear(ps, name + ".cond_encoder.1", cond, 2 * out);
-  if (in != out) r.res = add_conv(ps, name + ".residual_conv", in, out, 1);
+  r.conv1 = put_conv(ps, name + ".blocks.0.block.0", in, out, k);
+  r.gn1 = put_gn(ps, name + ".blocks.0.block.1", out);
+  r.conv2 = put_conv(ps, name + ".blocks.1.block.0", out, out, k);
+  r.gn2 = put_gn(ps, name + ".blocks.1.block.1", out);
+  r.film = put_linear(ps, name + ".cond_encoder.1", cond, 2 * out);
+  if (in != out) r.res = put_conv(ps, name + ".residual_conv", in, out, 1);
   return r;
 }
 
@@ -94,28 +94,28 @@ ConditionalUnet1D::ConditionalUnet1D(const UnetConfig& config) {
   auto& ps = params_;
   // The reference registers mid_modules, diffusion_step_encoder, up_modules, down_modules and
   // final_conv in that order; the slab follows it so init draws in state_dict order.
-  layout_.mid.push_back(add_res(ps, "mid_modules.0", dims[levels], dims[levels], cond, k));
-  layout_.mid.push_back(add_res(ps, "mid_modules.1", dims[levels], dims[levels], cond, k));
-  layout_.emb1 = add_linear(ps, "diffusion_step_encoder.1", e, 4 * e);
-  layout_.emb2 = add_linear(ps, "diffusion_step_encoder.3", 4 * e, e);
+  layout_.mid.push_back(put_res(ps, "mid_modules.0", dims[levels], dims[levels], cond, k));
+  layout_.mid.push_back(put_res(ps, "mid_modules.1", dims[levels], dims[levels], cond, k));
+  layout_.emb1 = put_linear(ps, "diffusion_step_encoder.1", e, 4 * e);
+  layout_.emb2 = put_linear(ps, "diffusion_step_encoder.3", 4 * e, e);
   for (int l = levels - 1, u = 0; l >= 1; --l, ++u) {
     const int in = dims[l], out = dims[l + 1];
     const std::string name = "up_modules." + std::to_string(u);
-    layout_.up.push_back(add_res(ps, name + ".0", 2 * out, in, cond, k));
-    layout_.up.push_back(add_res(ps, name + ".1", in, in, cond, k));
+    layout_.up.push_back(put_res(ps, name + ".0", 2 * out, in, cond, k));
+    layout_.up.push_back(put_res(ps, name + ".1", in, in, cond, k));
     // ConvTranspose1d weight is (in, out, k) = (in, in, 4).
-    layout_.upsample.push_back(add_layer(ps, name + ".2.conv", {in, in, 4}, in, in, in, 4));
+    layout_.upsample.push_back(put_layer(ps, name + ".2.conv", {in, in, 4}, in, in, in, 4));
   }
   for (int l = 0; l < levels; ++l) {
     const std::string name = "down_modules." + std::to_string(l);
-    layout_.down.push_back(add_res(ps, name + ".0", dims[l], dims[l + 1], cond, k));
-    layout_.down.push_back(add_res(ps, name + ".1", dims[l + 1], dims[l + 1], cond, k));
-    if (l + 1 < levels) layout_.downsample.push_back(add_conv(ps, name + ".2.conv", dims[l + 1], dims[l + 1], 3));
+    layout_.down.push_back(put_res(ps, name + ".0", dims[l], dims[l + 1], cond, k));
+    layout_.down.push_back(put_res(ps, name + ".1", dims[l + 1], dims[l + 1], cond, k));
+    if (l + 1 < levels) layout_.downsample.push_back(put_conv(ps, name + ".2.conv", dims[l + 1], dims[l + 1], 3));
   }
   const int d0 = config.down_dims[0];
-  layout_.final_conv = add_conv(ps, "final_conv.0.block.0", d0, d0, k);
-  layout_.final_gn = add_gn(ps, "final_conv.0.block.1", d0);
-  layout_.final_out = add_conv(ps, "final_conv.1", d0, config.input_dim, 1);
+  layout_.final_conv = put_conv(ps, "final_conv.0.block.0", d0, d0, k);
+  layout_.final_gn = put_gn(ps, "final_conv.0.block.1", d0);
+  layout_.final_out = put_conv(ps, "final_conv.1", d0, config.input_dim, 1);
 }
 
 void ConditionalUnet1D::init(core::Rng& rng) {
