@@ -8,6 +8,6 @@ mimic_module(NAME mimic.checkpoint
   INTERFACES checkpoint.cppm checkpoint-tensor.cppm checkpoint-file.cppm checkpoint-format.cppm
              checkpoint-npz.cppm checkpoint-bytes.cppm
   SOURCES checkpoint-tensor.cpp checkpoint-file.cpp checkpoint-format.cpp checkpoint-arch.cpp
-          checkpoint-npy.cpp checkpoint-npz.cpp checkpoint-safetensors.cpp
+          checkpoint-rw.cpp checkpoint-npy.cpp checkpoint-npz.cpp checkpoint-safetensors.cpp
   DEPS mimic.core
   PRIVATE_LIBS ZLIB::ZLIB PkgConfig::MIMIC_CKPT_LIBZIP nlohmann_json::nlohmann_json)

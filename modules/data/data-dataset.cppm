@@ -13,7 +13,10 @@ export namespace mimic::data {
 
 /// Element type an array has in a file. In memory every value is a double, which holds float32
 /// exactly, so reading a float32 file and writing it back is bitwise lossless.
-enum class Scalar : std::uint8_t { f32, f64 };
+enum class Scalar : std::uint8_t {
+  f32,  ///< IEEE float32
+  f64,  ///< IEEE float64
+};
 
 /// A numeric per-episode info column (Minari `infos/<name>`), e.g. goal, qpos, qvel.
 struct InfoColumn {

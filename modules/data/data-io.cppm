@@ -9,7 +9,11 @@ import :minari;
 export namespace mimic::data {
 
 /// A demonstration file layout mimic reads.
-enum class Format { minari, d4rl, npz };
+enum class Format {
+  minari,  ///< Minari >= 0.5 or 0.4 main-data layout (also what mimic writes)
+  d4rl,    ///< D4RL flat datasets at the HDF5 root
+  npz,     ///< NumPy .npz with observations/actions arrays
+};
 
 /// Detects the layout of `path`: a directory or an HDF5 file with episode_<n> groups → minari,
 /// an HDF5 file with a root `observations` dataset → d4rl, a zip archive → npz.
