@@ -8,7 +8,9 @@ import :gaussian;
 
 export namespace mimic::dist {
 
+/// The float32 training tape.
 using autodiff::Tape;
+/// A value on the tape.
 using autodiff::Var;
 
 // The same distributions on the tape (for training: log_prob is differentiable), built from tape

@@ -16,6 +16,14 @@ using tensor::Trans;
 namespace {
 constexpr int kTransposeMinBatch = 16;
 
+typedef float V16 __attribute__((ext_vector_type(16)));
+inline V16 load16(const float* p) {
+  V16 v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+inline void store16(float* p, V16 v) { std::memcpy(p, &v, sizeof v); }
+
 #if defined(__AVX2__)
 // dst (8 x 8, row stride ld_dst) = transpose of src (8 x 8, row stride ld_src): the classic
 // unpack / shuffle / permute2f128 sequence.
@@ -54,22 +62,50 @@ const char* activation_name(Activation a) {
   return "?";
 }
 
-void linear_forward(float* out, const float* inp, const float* weight, const float* bias, int B, int in, int out_dim,
-                    float* weight_t) {
-  if (bias != nullptr) {
-    for (int b = 0; b < B; ++b) std::memcpy(out + static_cast<long>(b) * out_dim, bias, sizeof(float) * out_dim);
-  }
-  const float beta = bias ? 1.0f : 0.0f;
+namespace {
+// out (B x out_dim) = inp · weightᵀ (no bias).
+void matmul_wt(float* out, const float* inp, const float* weight, int B, int in, int out_dim, float* weight_t) {
   // X·Wᵀ with W (out x in) row-major is the one awkward layout; transposing W once with 8 x 8 SIMD
   // blocks and running the unit-stride GEMM beats packing inside the GEMM from batch ~16 up.
   if (weight_t != nullptr && B >= kTransposeMinBatch && out_dim >= 16) {
     // A padded row stride: with a power-of-two stride the 8 rows each block writes share 4 L1 sets.
     const int ld = transpose_ld(out_dim);
     transpose(weight_t, ld, weight, out_dim, in);
-    tensor::gemm(Trans::no, Trans::no, B, out_dim, in, 1.0f, inp, in, weight_t, ld, beta, out, out_dim);
+    tensor::gemm(Trans::no, Trans::no, B, out_dim, in, 1.0f, inp, in, weight_t, ld, 0.0f, out, out_dim);
     return;
   }
-  tensor::gemm(Trans::no, Trans::yes, B, out_dim, in, 1.0f, inp, in, weight, in, beta, out, out_dim);
+  tensor::gemm(Trans::no, Trans::yes, B, out_dim, in, 1.0f, inp, in, weight, in, 0.0f, out, out_dim);
+}
+
+// y = y + bias per row, then ReLU when `relu` (x < 0 → 0, so NaN stays NaN): one pass.
+void add_bias_relu(float* y, const float* bias, int B, int n, bool relu) {
+  for (int b = 0; b < B; ++b) {
+    float* row = y + static_cast<long>(b) * n;
+    int j = 0;
+    for (; j + 16 <= n; j += 16) {
+      V16 v = load16(row + j);
+      if (bias != nullptr) v = v + load16(bias + j);
+      if (relu) v = v < 0.0f ? V16(0.0f) : v;
+      store16(row + j, v);
+    }
+    for (; j < n; ++j) {
+      float v = row[j] + (bias != nullptr ? bias[j] : 0.0f);
+      row[j] = relu && v < 0.0f ? 0.0f : v;
+    }
+  }
+}
+}  // namespace
+
+void linear_forward(float* out, const float* inp, const float* weight, const float* bias, int B, int in, int out_dim,
+                    float* weight_t) {
+  matmul_wt(out, inp, weight, B, in, out_dim, weight_t);
+  if (bias != nullptr) add_bias_relu(out, bias, B, out_dim, false);
+}
+
+void linear_relu_forward(float* out, const float* inp, const float* weight, const float* bias, int B, int in,
+                         int out_dim, float* weight_t) {
+  matmul_wt(out, inp, weight, B, in, out_dim, weight_t);
+  add_bias_relu(out, bias, B, out_dim, true);
 }
 
 namespace {
@@ -80,8 +116,7 @@ namespace {
 // of R separate horizontal sums.
 inline __m256 fold8(const __m512* acc) {
   __m256 h[8];
-  for (int r = 0; r < 8; ++r)
-    h[r] = _mm256_add_ps(_mm512_castps512_ps256(acc[r]), _mm512_extractf32x8_ps(acc[r], 1));
+  for (int r = 0; r < 8; ++r) h[r] = _mm256_add_ps(_mm512_castps512_ps256(acc[r]), _mm512_extractf32x8_ps(acc[r], 1));
   const __m256 t0 = _mm256_hadd_ps(h[0], h[1]), t1 = _mm256_hadd_ps(h[2], h[3]);
   const __m256 t2 = _mm256_hadd_ps(h[4], h[5]), t3 = _mm256_hadd_ps(h[6], h[7]);
   const __m256 u0 = _mm256_hadd_ps(t0, t1), u1 = _mm256_hadd_ps(t2, t3);
@@ -188,14 +223,6 @@ void linear_backward(float* dinp, float* dweight, float* dbias, const float* dou
 }
 
 namespace {
-typedef float V16 __attribute__((ext_vector_type(16)));
-typedef int I16 __attribute__((ext_vector_type(16)));
-inline V16 load16(const float* p) {
-  V16 v;
-  std::memcpy(&v, p, sizeof v);
-  return v;
-}
-inline void store16(float* p, V16 v) { std::memcpy(p, &v, sizeof v); }
 
 // Branch-free selects in 16-lane vectors: a data-dependent branch per element mispredicts about
 // half the time on ReLU masks, which cost more than the GEMMs around it.

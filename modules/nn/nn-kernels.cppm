@@ -18,6 +18,10 @@ const char* activation_name(Activation a);
 void linear_forward(float* out, const float* inp, const float* weight, const float* bias, int B, int in, int out_dim,
                     float* weight_t = nullptr);
 
+/// linear_forward followed by ReLU, fused into one pass after the GEMM (bias must be non-null).
+void linear_relu_forward(float* out, const float* inp, const float* weight, const float* bias, int B, int in,
+                         int out_dim, float* weight_t = nullptr);
+
 /// Few-row inference form of linear_forward (batch 1 in a control loop): dot products along `in`
 /// straight from the (out x in) weight, eight outputs at a time, with ReLU fused when `relu`.
 void linear_forward_rows(float* out, const float* inp, const float* weight, const float* bias, int B, int in,

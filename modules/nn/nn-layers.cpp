@@ -23,7 +23,8 @@ tensor::Shape shape_of(const ParamInfo& info) {
 
 Var param(Tape& tape, ParamSet& params, ParamId id) {
   const tensor::Shape s = shape_of(params.info(id));
-  return tape.param(tensor::View<const float>(params.values(id).data(), s), tensor::View<float>(params.grads(id).data(), s));
+  return tape.param(tensor::View<const float>(params.values(id).data(), s),
+                    tensor::View<float>(params.grads(id).data(), s));
 }
 
 Var frozen(Tape& tape, const ParamSet& params, ParamId id) {
@@ -36,10 +37,14 @@ Var linear(Tape& tape, ParamSet& params, const LinearLayer& layer, Var x) {
 
 Var activate(Tape& tape, Activation act, Var x) {
   switch (act) {
-    case Activation::none: return x;
-    case Activation::relu: return tape.relu(x);
-    case Activation::tanh: return tape.tanh(x);
-    case Activation::mish: return tape.mish(x);
+    case Activation::none:
+      return x;
+    case Activation::relu:
+      return tape.relu(x);
+    case Activation::tanh:
+      return tape.tanh(x);
+    case Activation::mish:
+      return tape.mish(x);
   }
   return x;
 }
@@ -59,7 +64,12 @@ Conv1dLayer add_conv1d(ParamSet& params, std::string_view prefix, int in, int ou
     core::fail("add_conv1d: '" + std::string(prefix) + "' has a bad size (in " + std::to_string(in) + ", out " +
                std::to_string(out) + ", kernel " + std::to_string(kernel) + ")");
   Conv1dLayer l{params.add(std::string(prefix) + ".weight", {out, in, kernel}),
-                params.add(std::string(prefix) + ".bias", {out}), in, out, kernel, stride, padding};
+                params.add(std::string(prefix) + ".bias", {out}),
+                in,
+                out,
+                kernel,
+                stride,
+                padding};
   return l;
 }
 
@@ -74,7 +84,12 @@ ConvTranspose1dLayer add_conv_transpose1d(ParamSet& params, std::string_view pre
     core::fail("add_conv_transpose1d: '" + std::string(prefix) + "' has a bad size (in " + std::to_string(in) +
                ", out " + std::to_string(out) + ", kernel " + std::to_string(kernel) + ")");
   ConvTranspose1dLayer l{params.add(std::string(prefix) + ".weight", {in, out, kernel}),
-                         params.add(std::string(prefix) + ".bias", {out}), in, out, kernel, stride, padding};
+                         params.add(std::string(prefix) + ".bias", {out}),
+                         in,
+                         out,
+                         kernel,
+                         stride,
+                         padding};
   return l;
 }
 

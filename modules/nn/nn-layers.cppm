@@ -10,7 +10,9 @@ import :mlp;
 
 export namespace mimic::nn {
 
+/// The float32 training tape.
 using autodiff::Tape;
+/// A value on the tape.
 using autodiff::Var;
 
 // Tape-building layers: parameters enter the tape as leaves that reference the ParamSet slabs, so

@@ -84,10 +84,17 @@ const float* run_forward(const Mlp& mlp, const ParamSet& params, const float* x,
   const float* h = x;
   for (std::size_t l = 0; l < mlp.layers.size(); ++l) {
     const LinearLayer& L = mlp.layers[l];
-    float* pre = ws.pre[l].get();
-    linear_forward(pre, h, params.values(L.weight).data(), params.values(L.bias).data(), batch, L.in, L.out,
-                   ws.weight_t.get());
+    const float* w = params.values(L.weight).data();
+    const float* b = params.values(L.bias).data();
     const Activation act = layer_activation(mlp, l);
+    if (act == Activation::relu) {
+      // ReLU and tanh backward read only the post-activation, so it is computed in place in post.
+      linear_relu_forward(ws.post[l].get(), h, w, b, batch, L.in, L.out, ws.weight_t.get());
+      h = ws.post[l].get();
+      continue;
+    }
+    float* pre = act == Activation::tanh ? ws.post[l].get() : ws.pre[l].get();
+    linear_forward(pre, h, w, b, batch, L.in, L.out, ws.weight_t.get());
     if (act == Activation::none) {
       h = pre;
     } else {
@@ -126,7 +133,9 @@ void mlp_backward(const Mlp& mlp, ParamSet& params, std::span<const float> x, st
     const float* dpre = d;
     if (act != Activation::none) {
       float* buf = ws.dbuf[cur].get();
-      activation_backward(act, buf, d, ws.pre[li].get(), ws.post[li].get(), batch * L.out);
+      // relu and tanh were computed in place in post (their backward never reads pre).
+      const float* pre = act == Activation::mish ? ws.pre[li].get() : ws.post[li].get();
+      activation_backward(act, buf, d, pre, ws.post[li].get(), batch * L.out);
       dpre = buf;
     }
     const float* inp =
