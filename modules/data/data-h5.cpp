@@ -99,10 +99,13 @@ herr_t innermost(unsigned n, const H5E_error2_t* e, void* out) {
   return 0;
 }
 
+// Object headers carry no timestamps, so the same dataset always gives the same file bytes.
 core::Expected<Handle> order_tracking_plist(hid_t cls) {
+
   Handle p(H5Pcreate(cls), H5Pclose);
   if (!p.valid() || H5Pset_link_creation_order(p.id(), H5P_CRT_ORDER_TRACKED | H5P_CRT_ORDER_INDEXED) < 0 ||
-      H5Pset_attr_creation_order(p.id(), H5P_CRT_ORDER_TRACKED | H5P_CRT_ORDER_INDEXED) < 0)
+      H5Pset_attr_creation_order(p.id(), H5P_CRT_ORDER_TRACKED | H5P_CRT_ORDER_INDEXED) < 0 ||
+      H5Pset_obj_track_times(p.id(), false) < 0)
     return h5_error("cannot create a property list");
   return p;
 }
@@ -280,7 +283,9 @@ core::Expected<void> write_numeric(hid_t loc, const std::string& name, const std
   Handle space(dims.empty() ? H5Screate(H5S_SCALAR) : H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr),
                H5Sclose);
   const hid_t ftype = file_bytes == 4 ? H5T_IEEE_F32LE : H5T_IEEE_F64LE;
-  Handle d(H5Dcreate2(loc, name.c_str(), ftype, space.id(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Dclose);
+  Handle dcpl(H5Pcreate(H5P_DATASET_CREATE), H5Pclose);
+  H5Pset_obj_track_times(dcpl.id(), false);
+  Handle d(H5Dcreate2(loc, name.c_str(), ftype, space.id(), H5P_DEFAULT, dcpl.id(), H5P_DEFAULT), H5Dclose);
   if (!d.valid()) return h5_error("cannot create dataset '" + name + "'");
   if (numel > 0 && H5Dwrite(d.id(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, values) < 0)
     return h5_error("cannot write dataset '" + name + "'");
@@ -294,7 +299,9 @@ core::Expected<void> write_flags(hid_t loc, const std::string& name, const std::
   H5Tenum_insert(type.id(), "TRUE", &t);
   const hsize_t n = values.size();
   Handle space(H5Screate_simple(1, &n, nullptr), H5Sclose);
-  Handle d(H5Dcreate2(loc, name.c_str(), type.id(), space.id(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Dclose);
+  Handle dcpl(H5Pcreate(H5P_DATASET_CREATE), H5Pclose);
+  H5Pset_obj_track_times(dcpl.id(), false);
+  Handle d(H5Dcreate2(loc, name.c_str(), type.id(), space.id(), H5P_DEFAULT, dcpl.id(), H5P_DEFAULT), H5Dclose);
   if (!d.valid()) return h5_error("cannot create dataset '" + name + "'");
   std::vector<std::int8_t> raw(values.begin(), values.end());
   if (n > 0 && H5Dwrite(d.id(), type.id(), H5S_ALL, H5S_ALL, H5P_DEFAULT, raw.data()) < 0)

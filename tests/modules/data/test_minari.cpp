@@ -1,9 +1,11 @@
 #include <nlohmann/json.hpp>
 
+#include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <vector>
 #include "test_support.hpp"
 
@@ -260,4 +262,14 @@ TEST(Minari, MetadataJsonWithPythonSpecialTokens) {
   auto bad = mimic::data::read_minari(dir);
   ASSERT_FALSE(bad);
   EXPECT_NE(bad.error().describe().find("metadata.json is not a JSON object"), std::string::npos);
+}
+
+TEST(Minari, WritesAreByteIdentical) {
+  // Same dataset, same binary → the same file bytes (no timestamps in object headers).
+  const std::string dir = test_support::scratch_dir();
+  const Dataset d = test_support::synthetic(4);
+  ASSERT_TRUE(mimic::data::write_minari_hdf5(dir + "/a.h5", d));
+  std::this_thread::sleep_for(std::chrono::milliseconds(1100));  // HDF5 timestamps have 1 s resolution
+  ASSERT_TRUE(mimic::data::write_minari_hdf5(dir + "/b.h5", d));
+  EXPECT_EQ(read_text(dir + "/a.h5"), read_text(dir + "/b.h5"));
 }
