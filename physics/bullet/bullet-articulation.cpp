@@ -106,6 +106,15 @@ void Articulation::acceleration(std::span<const double> q, std::span<const doubl
   double minv[kMaxDofs * kMaxDofs], k[kMaxDofs * kMaxDofs];
   int piv[kMaxDofs];
   chain_.inverse_mass(std::span<double>(minv, n * n));
+  if (n == 2 && !limit_active) {  // the common case, by Cramer's rule (the hot path of both envs)
+    const double d0 = desc_.dofs[0].armature, d1 = desc_.dofs[1].armature;
+    const double k00 = 1.0 + minv[0] * d0, k01 = minv[1] * d1, k10 = minv[2] * d0, k11 = 1.0 + minv[3] * d1;
+    const double inv_det = 1.0 / (k00 * k11 - k01 * k10);
+    const double b0 = qdd[0], b1 = qdd[1];
+    qdd[0] = (k11 * b0 - k01 * b1) * inv_det;
+    qdd[1] = (k00 * b1 - k10 * b0) * inv_det;
+    return;
+  }
   armature_matrix(minv, k);
   lu_factor(n, k, piv);
   lu_solve(n, k, piv, qdd.data());
