@@ -46,10 +46,15 @@ class Chain {
  public:
   /// Builds the multibody; aborts on an empty chain or more than kMaxDofs links.
   explicit Chain(const ChainDesc& desc);
+  /// Releases the multibody.
   ~Chain();
+  /// Moves the handle (the multibody stays where it is).
   Chain(Chain&&) noexcept;
+  /// Moves the handle.
   Chain& operator=(Chain&&) noexcept;
+  /// Not copyable: one multibody per handle.
   Chain(const Chain&) = delete;
+  /// Not copyable.
   Chain& operator=(const Chain&) = delete;
 
   /// Number of joints (= degrees of freedom).
