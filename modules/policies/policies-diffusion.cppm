@@ -3,3 +3,4 @@
 export module mimic.policies:diffusion;
 export import :diffusion_schedule;
 export import :unet;
+export import :diffusion_policy;
