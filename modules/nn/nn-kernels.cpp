@@ -142,6 +142,19 @@ inline void dot_rows(__m256 (&out)[R / 8], const float* w, long ldw, const float
   for (int g = 0; g < R / 8; ++g) out[g] = fold8(acc + 8 * g);
 }
 
+// The same for in = 16·NC exactly (hidden sizes 64, 128, 256): x lives in NC registers, so the
+// loop issues only W loads, rows one after another in memory order (prefetch-friendly).
+template <int NC>
+inline __m256 dot8_xreg(const float* w, long ldw, const __m512 (&xv)[NC]) {
+  __m512 acc[8];
+  for (int r = 0; r < 8; ++r) acc[r] = _mm512_setzero_ps();
+#pragma clang loop unroll(full)
+  for (int c = 0; c < NC; ++c)
+#pragma clang loop unroll(full)
+    for (int r = 0; r < 8; ++r) acc[r] = _mm512_fmadd_ps(_mm512_loadu_ps(w + r * ldw + 16 * c), xv[c], acc[r]);
+  return fold8(acc);
+}
+
 inline __m256 finish8(__m256 s, const float* bias, bool relu) {
   if (bias != nullptr) s = _mm256_add_ps(s, _mm256_loadu_ps(bias));
   // x < 0 → 0, otherwise x: NaN stays NaN.
@@ -169,6 +182,22 @@ void linear_forward_rows(float* out, const float* inp, const float* weight, cons
     const float* x = inp + static_cast<long>(b) * in;
     float* y = out + static_cast<long>(b) * out_dim;
     int o = 0;
+    if (in == 256 || in == 128 || in == 64) {
+      // Specialised widths: x in registers (hand-written for the 11→256→256→2 policy's hidden layer).
+      auto run = [&]<int NC>() {
+        __m512 xv[NC];
+        for (int c = 0; c < NC; ++c) xv[c] = _mm512_loadu_ps(x + 16 * c);
+        for (; o + 8 <= out_dim; o += 8)
+          _mm256_storeu_ps(y + o, finish8(dot8_xreg<NC>(weight + static_cast<long>(o) * in, in, xv),
+                                          bias ? bias + o : nullptr, relu));
+      };
+      if (in == 256)
+        run.template operator()<16>();
+      else if (in == 128)
+        run.template operator()<8>();
+      else
+        run.template operator()<4>();
+    }
     for (; o + 16 <= out_dim; o += 16) {
       __m256 s[2];
       dot_rows<16>(s, weight + static_cast<long>(o) * in, in, x, in);

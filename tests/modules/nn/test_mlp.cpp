@@ -230,3 +230,16 @@ TEST(Kernels, LinearForwardRowsMatchesGeneric) {
     }
   }
 }
+
+TEST(Kernels, LinearForwardRowsSpecialisedWidths) {
+  mimic::core::Rng rng(9);
+  for (auto [B, in, out] : {std::tuple{1, 64, 24}, {2, 128, 19}, {1, 256, 256}, {3, 256, 7}}) {
+    std::vector<float> x(size_t(B) * in), w(size_t(out) * in), bias(out), y0(size_t(B) * out), y1(size_t(B) * out);
+    for (auto* v : {&x, &w, &bias})
+      for (auto& e : *v) e = float(rng.uniform(-1, 1));
+    mimic::nn::linear_forward(y0.data(), x.data(), w.data(), bias.data(), B, in, out);
+    mimic::nn::activation_forward(Activation::relu, y0.data(), y0.data(), B * out);
+    mimic::nn::linear_forward_rows(y1.data(), x.data(), w.data(), bias.data(), B, in, out, true);
+    EXPECT_LT(rel_err(y1, y0), 1e-6) << B << " " << in << " " << out;
+  }
+}
