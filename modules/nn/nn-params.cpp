@@ -8,6 +8,7 @@ module;
 #include <span>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 module mimic.nn;
 
@@ -44,6 +45,27 @@ ParamSet::ParamSet(const ParamSet& other) : infos_(other.infos_), size_(other.si
 
 ParamSet& ParamSet::operator=(const ParamSet& other) {
   if (this != &other) *this = ParamSet(other);
+  return *this;
+}
+
+ParamSet::ParamSet(ParamSet&& other) noexcept
+    : infos_(std::move(other.infos_)),
+      values_(std::move(other.values_)),
+      grads_(std::move(other.grads_)),
+      size_(other.size_) {
+  other.infos_.clear();
+  other.size_ = 0;
+}
+
+ParamSet& ParamSet::operator=(ParamSet&& other) noexcept {
+  if (this != &other) {
+    infos_ = std::move(other.infos_);
+    values_ = std::move(other.values_);
+    grads_ = std::move(other.grads_);
+    size_ = other.size_;
+    other.infos_.clear();
+    other.size_ = 0;
+  }
   return *this;
 }
 

@@ -39,10 +39,10 @@ class ParamSet {
   ParamSet(const ParamSet& other);
   /// Deep copy (both slabs).
   ParamSet& operator=(const ParamSet& other);
-  /// Moves the slabs; views of `other` stay valid and now belong to this set.
-  ParamSet(ParamSet&&) noexcept = default;
-  /// Moves the slabs.
-  ParamSet& operator=(ParamSet&&) noexcept = default;
+  /// Moves the slabs; views of `other` stay valid and now belong to this set; `other` becomes empty.
+  ParamSet(ParamSet&& other) noexcept;
+  /// Moves the slabs; `other` becomes empty.
+  ParamSet& operator=(ParamSet&& other) noexcept;
   ~ParamSet() = default;
 
   /// Adds a zero-initialised parameter; the name must be new and every dimension positive.

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <utility>
 #include <vector>
 import mimic.core;
 import mimic.nn;
@@ -138,4 +139,16 @@ TEST(Mlp, NamesAndParameterCountsMatchTheReferenceTable) {
   const auto l = mimic::nn::add_mlp(lin, "trunk", {.in = 4, .hidden = 0, .out = 1, .depth = 0});
   EXPECT_EQ(l.layers.size(), 1u);
   EXPECT_EQ(lin.infos()[0].name, "trunk.0.weight");
+}
+
+TEST(ParamSet, MoveKeepsViewsAndEmptiesTheSource) {
+  ParamSet ps;
+  const auto a = ps.add("a", {3});
+  ps.values(a)[1] = 4.0f;
+  const float* data = ps.values().data();
+  ParamSet moved = std::move(ps);
+  EXPECT_EQ(moved.values().data(), data);
+  EXPECT_EQ(moved.values(a)[1], 4.0f);
+  EXPECT_EQ(ps.count(), 0u);  // NOLINT(bugprone-use-after-move): the moved-from state is specified
+  EXPECT_EQ(ps.slab_size(), 0u);
 }
