@@ -4,3 +4,4 @@
 export module mimic.learners.diffusion;
 export import :chunks;
 export import :trainer;
+export import :run;

@@ -184,7 +184,8 @@ void DiffusionPolicy::reset_env(int i) {
   chunk_pos_[static_cast<std::size_t>(i)] = spec_.action_horizon;
 }
 
-void DiffusionPolicy::act(std::span<const double> obs, int n, std::span<double> actions, std::span<core::Rng> rngs) {
+void DiffusionPolicy::act(std::span<const double> obs, int n, std::span<double> actions, std::span<core::Rng> rngs,
+                          std::span<const std::uint8_t> active) {
   if (n != n_envs_) reset(n);
   const int d = spec_.obs_dim, to = spec_.obs_horizon, a = spec_.act_dim, ta = spec_.action_horizon;
   const std::size_t qrow = static_cast<std::size_t>(to) * d;
@@ -194,7 +195,9 @@ void DiffusionPolicy::act(std::span<const double> obs, int n, std::span<double> 
   int n_plan = 0;
   float o[256];
   core::check(d <= 256, "DiffusionPolicy::act: obs_dim > 256");
+  auto on = [&](int i) { return active.empty() || active[static_cast<std::size_t>(i)] != 0; };
   for (int i = 0; i < n; ++i) {
+    if (!on(i)) continue;
     // 579 add_obs: append, and while the deque is short append the same observation again.
     for (int k = 0; k < d; ++k) o[k] = static_cast<float>(obs[static_cast<std::size_t>(i) * d + k]);
     normalize_obs(std::span(o, static_cast<std::size_t>(d)));
@@ -223,6 +226,10 @@ void DiffusionPolicy::act(std::span<const double> obs, int n, std::span<double> 
     }
   }
   for (int i = 0; i < n; ++i) {
+    if (!on(i)) {
+      for (int k = 0; k < a; ++k) actions[static_cast<std::size_t>(i) * a + k] = 0.0;
+      continue;
+    }
     int& pos = chunk_pos_[static_cast<std::size_t>(i)];
     const float* c = chunk_.data() + (static_cast<std::size_t>(i) * ta + pos) * a;
     for (int k = 0; k < a; ++k) actions[static_cast<std::size_t>(i) * a + k] = c[k];

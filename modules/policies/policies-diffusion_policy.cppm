@@ -106,8 +106,10 @@ class DiffusionPolicy {
   /// actions (n x act_dim, env units) for the current obs (n x obs_dim, env units). Pushes obs
   /// into each env's queue (an empty queue is filled with T_o copies), re-plans every env whose
   /// chunk is used up — all of them in one batched sampling call — and returns each env's next
-  /// chunk action x[T_o − 1 + k].
-  void act(std::span<const double> obs, int n, std::span<double> actions, std::span<core::Rng> rngs);
+  /// chunk action x[T_o − 1 + k]. Envs with active[i] == 0 (when `active` is given) are skipped:
+  /// no observation is queued, nothing is planned and their action row is 0.
+  void act(std::span<const double> obs, int n, std::span<double> actions, std::span<core::Rng> rngs,
+           std::span<const std::uint8_t> active = {});
   /// The observation queues act() conditions on (normalised).
   [[nodiscard]] const ObsQueue& queue() const { return queue_; }
   /// Chunks sampled by act() so far (for tests and logs).
