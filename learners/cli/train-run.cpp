@@ -19,6 +19,7 @@ import mimic.checkpoint;
 import mimic.data;
 import mimic.envs.api;
 import mimic.envs.registry;
+import mimic.nn;
 import mimic.policies;
 import mimic.learners.common;
 import mimic.learners.bc;
