@@ -1,5 +1,7 @@
 module;
 #include <cstdint>
+#include <functional>
+#include <span>
 #include <string>
 #include <vector>
 export module mimic.envs.registry:types;
@@ -30,6 +32,12 @@ struct MazeLayout {
   std::vector<std::uint8_t> walls;   // (rows x cols) 1 = wall cell
 };
 
+/// One key of a dict observation as the env flattens it (Gymnasium-Robotics' Dict spaces).
+struct ObsPart {
+  std::string name;  // e.g. "observation", "achieved_goal", "desired_goal"
+  int dim = 0;       // columns it takes in the flat observation, in this order
+};
+
 /// What the registry knows about a name beyond its factory.
 struct EnvInfo {
   std::string name;                       // registry name, e.g. "pointmaze-course"
@@ -39,6 +47,10 @@ struct EnvInfo {
   int goal_offset = -1;                   // index of the goal [x, y] in EnvData::aux; -1 when the env has none
   std::vector<std::string> expert_modes;  // the first is the default; empty when the env has no expert
   std::vector<std::string> params;        // the "key=value" option keys make_env accepts, with their values
+  std::vector<ObsPart> obs_layout;        // dict-observation keys in flat order; empty = one flat array
+  // Labels a recorded trajectory's route ("left"/"right"/"unknown") from its observations
+  // ((T x obs_dim) row-major); empty for envs without routes (only pointmaze-course has them).
+  std::function<std::string(std::span<const double> observations, int obs_dim)> route_label;
 };
 
 }  // namespace mimic::envs::registry

@@ -51,6 +51,8 @@ data::Dataset collect_dataset(const envs::Env& env, envs::Expert* expert, const 
   m.action_low = spec.act_low;
   m.action_high = spec.act_high;
   m.extra["max_episode_steps"] = std::to_string(spec.max_steps);
+  // Dict-observation envs are stored as Minari stores them: a group of one dataset per key.
+  for (const auto& part : info.obs_layout) m.obs_keys.push_back({part.name, part.dim});
 
   const bool goal = info.goal_offset >= 0;
   envs::EnvData d = env.make_data(1);
@@ -95,9 +97,16 @@ data::Dataset collect_dataset(const envs::Env& env, envs::Expert* expert, const 
       record_state(ep);
       if (d.terminated[0] || d.truncated[0]) break;
     }
+    if (info.route_label) ep.labels["route"] = info.route_label(ep.observations, spec.obs_dim);
     ds.episodes.push_back(std::move(ep));
   }
   return ds;
+}
+
+data::ReadOptions read_options_for(const envs::registry::EnvInfo& info) {
+  data::ReadOptions o;
+  for (const auto& part : info.obs_layout) o.obs_keys.push_back(part.name);
+  return o;
 }
 
 core::Expected<ReplayReport> replay_episode(const envs::Env& env, const envs::registry::EnvInfo& info,

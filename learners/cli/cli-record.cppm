@@ -22,7 +22,8 @@ struct CollectOptions {
 /// applied, so the float32 actions Minari stores are exactly the ones simulated. Each episode
 /// holds observations (n + 1 rows), actions, rewards, terminations, truncations, infos/success
 /// (n + 1), and infos/qpos, infos/qvel (and infos/goal for goal envs), the state before and
-/// after every step, which is what replay restores and compares.
+/// after every step, which is what replay restores and compares. Dict-observation envs get
+/// meta.obs_keys (EnvInfo::obs_layout); envs with routes label each episode ("route").
 data::Dataset collect_dataset(const envs::Env& env, envs::Expert* expert, const envs::registry::EnvInfo& info,
                               const CollectOptions& options);
 
@@ -34,6 +35,9 @@ struct ReplayReport {
   double max_reward_deviation = 0.0;  // max |reward - recorded reward|
   std::int64_t first_deviating_step = -1;  // first step whose state differs at all, -1 when none
 };
+
+/// How to read a dataset back for `info`'s env: its dict-observation keys in the env's flat order.
+data::ReadOptions read_options_for(const envs::registry::EnvInfo& info);
 
 /// Restores the episode's recorded initial state (infos qpos/qvel/goal row 0) with set_state,
 /// applies its recorded actions and compares every later state. Errors (bad input): the episode

@@ -23,7 +23,7 @@ int run(int argc, char** argv) {
   int episodes = 0;
   std::uint64_t seed = 0;
   std::string out, minari_dir;
-  mimic_cli::add_env_flags(app, flags, cli::join(mimic::envs::registry::env_names()), true);
+  mimic_cli::add_env_flags(app, flags, mimic_cli::ExpertFlags::flag_and_options);
   app.add_option("--episodes", episodes, "number of episodes to record")->required()->check(CLI::PositiveNumber);
   app.add_option("--seed", seed, "seed of the first reset (later episodes continue its stream), the expert and its noise (default 0)");
   app.add_option("--out", out, "output HDF5 file (written atomically)")->required();

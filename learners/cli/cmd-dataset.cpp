@@ -28,7 +28,9 @@ int run(int argc, char** argv) {
   if (!ds->meta.env_name.empty()) std::printf("env: %s\n", ds->meta.env_name.c_str());
   if (!ds->meta.algorithm.empty()) std::printf("algorithm: %s\n", ds->meta.algorithm.c_str());
   std::printf("obs_dim: %lld\nact_dim: %lld\n", static_cast<long long>(ds->meta.obs_dim), static_cast<long long>(ds->meta.act_dim));
-  std::fputs(data::format_stats(stats).c_str(), stdout);
+  std::string text = data::format_stats(stats);
+  if (!text.empty() && text.back() != '\n') text += '\n';
+  std::fputs(text.c_str(), stdout);
   std::fflush(stdout);
   return 0;
 }

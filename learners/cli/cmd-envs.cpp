@@ -14,7 +14,7 @@ namespace cli = mimic::learners::cli;
 namespace reg = mimic::envs::registry;
 
 int run(int argc, char** argv) {
-  CLI::App app{"List the environments this build provides (name, obs_dim, act_dim, episode cap, expert modes).",
+  CLI::App app{"List the environments this build provides: sizes, episode cap, frame rate, expert modes and the --env-param options each accepts.",
                "mimic envs"};
   bool names_only = false;
   app.add_flag("--names", names_only, "print only the names, one per line");
@@ -29,9 +29,10 @@ int run(int argc, char** argv) {
     if (!env) return cli::report(env.error());
     if (!info) return cli::report(info.error());
     const mimic::envs::EnvSpec& s = (*env)->spec();
-    std::printf("%-22s obs_dim %-3d act_dim %-2d max_steps %-4d fps %-3d experts: %s\n", name.c_str(), s.obs_dim,
-                s.act_dim, s.max_steps, s.render_fps,
-                info->expert_modes.empty() ? "(none)" : cli::join(info->expert_modes).c_str());
+    std::printf("%s: obs_dim %d, act_dim %d, max_steps %d, %d fps\n  %s\n  expert modes: %s\n  env params: %s\n", name.c_str(),
+                s.obs_dim, s.act_dim, s.max_steps, s.render_fps, info->summary.c_str(),
+                info->expert_modes.empty() ? "(none)" : cli::join(info->expert_modes).c_str(),
+                info->params.empty() ? "(none)" : cli::join(info->params).c_str());
   }
   return 0;
 }

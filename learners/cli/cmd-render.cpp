@@ -25,7 +25,7 @@ int run(int argc, char** argv) {
   int episodes = 1, size = 480, fps = 0;
   std::uint64_t seed = 0;
   std::string out;
-  mimic_cli::add_env_flags(app, flags, cli::join(envs::registry::env_names()), true);
+  mimic_cli::add_env_flags(app, flags, mimic_cli::ExpertFlags::flag_and_options);
   app.add_option("--episodes", episodes, "number of episodes (default 1)")->check(CLI::PositiveNumber);
   app.add_option("--seed", seed, "seed of the first reset (later episodes continue its stream), the expert and the random actions (default 0)");
   app.add_option("--out", out, "output: FILE.mp4, FILE.gif, or DIR/ for frame_000000.png, ...")->required();

@@ -25,7 +25,7 @@ int run(int argc, char** argv) {
   std::string path;
   int episode = -1;
   double tolerance = -1.0;
-  mimic_cli::add_env_flags(app, flags, cli::join(mimic::envs::registry::env_names()), false);
+  mimic_cli::add_env_flags(app, flags, mimic_cli::ExpertFlags::none);
   app.add_option("--dataset", path, "dataset recorded with `mimic collect` (mimic/Minari HDF5 or Minari directory)")->required();
   app.add_option("--episode", episode, "replay only episode k (default: every episode)");
   app.add_option("--tolerance", tolerance, "exit with status 1 when the max state deviation exceeds this (default: report only)");
@@ -34,7 +34,7 @@ int run(int argc, char** argv) {
   auto setup = cli::build_env(flags, false);
   if (!setup) return cli::report(setup.error());
   const mimic::envs::EnvSpec& spec = setup->env->spec();
-  auto ds = data::read_dataset(path);
+  auto ds = data::read_dataset(path, cli::read_options_for(setup->info));
   if (!ds) return cli::report(ds.error());
   if (auto ok = data::check_dims(*ds, path, spec.obs_dim, spec.act_dim); !ok) return cli::report(ok.error());
   if (!ds->meta.env_name.empty() && ds->meta.env_name != spec.name) {

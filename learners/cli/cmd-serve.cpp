@@ -18,7 +18,7 @@ int run(int argc, char** argv) {
                "mimic serve"};
   cli::EnvFlags flags;
   std::uint64_t seed = 0;
-  mimic_cli::add_env_flags(app, flags, cli::join(mimic::envs::registry::env_names()), false);
+  mimic_cli::add_env_flags(app, flags, mimic_cli::ExpertFlags::options);
   app.add_option("--seed", seed, "seed of the expert's randomness until the first seeded reset (default 0)");
   if (auto code = mimic_cli::parse_args(app, argc, argv)) return *code;
 

@@ -29,7 +29,8 @@ bool listed(const std::string& name) {
 
 TEST(Registry, EveryListedNameIsARealEnvWithItsOwnName) {
   for (const std::string& name : reg::env_names()) {
-    EXPECT_NE(std::find(kAll.begin(), kAll.end(), name), kAll.end()) << name << " is not an issue env name";
+    // The issue's names, plus the point-maze module's -dense and diverse-map variants.
+    EXPECT_TRUE(std::find(kAll.begin(), kAll.end(), name) != kAll.end() || name.starts_with("pointmaze-")) << name;
     auto env = reg::make_env(name);
     ASSERT_TRUE(env.has_value()) << name << ": " << env.error().describe();
     const envs::EnvSpec& s = (*env)->spec();
@@ -41,6 +42,36 @@ TEST(Registry, EveryListedNameIsARealEnvWithItsOwnName) {
     (*env)->reset(d, 1);
     for (const double x : d.obs) EXPECT_TRUE(std::isfinite(x));
   }
+}
+
+TEST(Registry, EveryIssueEnvOfABuiltModuleIsListed) {
+  const auto names = reg::env_names();
+  const bool reacher = listed("reacher"), pendulum = listed("inverted-pendulum"), maze = listed("pointmaze-umaze");
+  for (const std::string& name : kAll) {
+    const bool built = name.starts_with("reacher") ? reacher : name.starts_with("inverted") ? pendulum : maze;
+    EXPECT_EQ(listed(name), built) << name;
+  }
+}
+
+TEST(Registry, MazeEnvsCarryTheirWallsGoalAndRoutes) {
+  if (!listed("pointmaze-course")) GTEST_SKIP() << "envs.point_maze not built";
+  auto info = reg::env_info("pointmaze-course");
+  ASSERT_TRUE(info.has_value());
+  EXPECT_EQ(info->maze.rows, 8);
+  EXPECT_EQ(info->maze.cols, 8);
+  EXPECT_EQ(info->maze.walls[0], 1);
+  EXPECT_EQ(info->maze.walls[1 * 8 + 1], 0);  // cell (1,1) is free
+  ASSERT_TRUE(static_cast<bool>(info->route_label));
+  auto env = reg::make_env("pointmaze-course");
+  auto d = (*env)->make_data(1);
+  (*env)->reset(d, 0);
+  EXPECT_EQ(d.aux[static_cast<std::size_t>(info->goal_offset)], -2.0);
+  EXPECT_EQ(d.aux[static_cast<std::size_t>(info->goal_offset) + 1], 2.0);
+  auto v3 = reg::env_info("pointmaze-umaze");
+  ASSERT_TRUE(v3.has_value());
+  int cols = 0;
+  for (const auto& part : v3->obs_layout) cols += part.dim;
+  EXPECT_EQ(cols, (*reg::make_env("pointmaze-umaze"))->spec().obs_dim);
 }
 
 TEST(Registry, UnknownEnvNamesTheValidOnes) {

@@ -93,7 +93,12 @@ TEST(Record, ReplayOfOwnDataIsExactAndAPerturbedActionDeviates) {
     auto& ep = r.ds.episodes[0];
     ASSERT_GT(ep.n_steps(), 6) << name;
     const std::size_t act_dim = static_cast<std::size_t>(r.env->spec().act_dim);
-    ep.actions[5 * act_dim] += 0.25;
+    // Push the applied (clamped) control to the opposite end of the box: a real change even
+    // when the expert's action is saturated.
+    const auto& spec = r.env->spec();
+    double& a = ep.actions[5 * act_dim];
+    const double c = std::clamp(a, spec.act_low[0], spec.act_high[0]);
+    a = c > 0.5 * (spec.act_low[0] + spec.act_high[0]) ? spec.act_low[0] : spec.act_high[0];
     auto rep = cli::replay_episode(*r.env, r.info, r.ds, 0);
     ASSERT_TRUE(rep.has_value());
     EXPECT_GT(rep->max_state_deviation, 1e-9) << name;
@@ -136,9 +141,9 @@ TEST(Record, CollectInfoReplayRoundTripThroughTheBinary) {
     EXPECT_NE(rep.out.find("replayed 4 episode(s)"), std::string::npos) << rep.out;
     EXPECT_NE(rep.out.find("max state deviation 0\n"), std::string::npos) << rep.out;
     // The in-memory recording and the file agree value for value.
-    auto back = data::read_dataset(file);
-    ASSERT_TRUE(back.has_value()) << back.error().describe();
     const Recorded r = record(name, 4, 2, 60);
+    auto back = data::read_dataset(file, cli::read_options_for(r.info));  // dict observations in the env's order
+    ASSERT_TRUE(back.has_value()) << back.error().describe();
     ASSERT_EQ(back->episodes.size(), 4u);
     for (std::size_t k = 0; k < 4; ++k) {
       EXPECT_EQ(back->episodes[k].actions, r.ds.episodes[k].actions);
