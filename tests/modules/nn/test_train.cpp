@@ -137,10 +137,9 @@ std::string self_exe() {
   return buf;
 }
 
-// Runs this executable's Determinism.Child test in a new process and returns the hash it prints.
+// Runs this executable again as a child (see ChildMode) and returns the hash it prints.
 std::string child_hash(std::uint64_t seed) {
-  const std::string cmd = "MIMIC_NN_DETERMINISM_CHILD=" + std::to_string(seed) + " '" + self_exe() +
-                          "' --gtest_filter=Determinism.Child 2>&1";
+  const std::string cmd = "MIMIC_NN_DETERMINISM_CHILD=" + std::to_string(seed) + " '" + self_exe() + "' 2>&1";
   FILE* f = popen(cmd.c_str(), "r");
   if (!f) return {};
   std::string out;
@@ -157,11 +156,19 @@ std::string hex(std::uint64_t v) {
   return b;
 }
 
-TEST(Determinism, Child) {
-  const char* seed = std::getenv("MIMIC_NN_DETERMINISM_CHILD");
-  if (seed == nullptr) GTEST_SKIP() << "runs only as the child of Determinism.TwoProcessesSameParamSetHash";
-  std::printf("MIMIC_HASH=%s\n", hex(train_hash(std::strtoull(seed, nullptr, 10))).c_str());
-}
+// With MIMIC_NN_DETERMINISM_CHILD=<seed> set, the executable trains, prints the hash and exits
+// before any test runs (a global environment's SetUp runs after GoogleTest's initialisation).
+class ChildMode : public ::testing::Environment {
+ public:
+  void SetUp() override {
+    const char* seed = std::getenv("MIMIC_NN_DETERMINISM_CHILD");
+    if (seed == nullptr) return;
+    std::printf("MIMIC_HASH=%s\n", hex(train_hash(std::strtoull(seed, nullptr, 10))).c_str());
+    std::fflush(stdout);
+    std::_Exit(0);
+  }
+};
+const auto* const kChildMode = ::testing::AddGlobalTestEnvironment(new ChildMode);
 
 TEST(Determinism, TwoProcessesSameParamSetHash) {
   ASSERT_FALSE(self_exe().empty());
