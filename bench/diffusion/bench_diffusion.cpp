@@ -1,6 +1,6 @@
 // diffusion_bench: the ManiSkill-size ConditionalUnet1D ([64, 128, 256], E 64, kernel 5) with
 // pred_horizon 16, obs_horizon 2 × obs_dim 11 and action dim 2, calling exactly what training and
-// acting call: UnetGraph::forward (unet_forward), DiffusionPolicy::sample_chunks (ddpm_chunk,
+// acting call: UnetInfer::forward (unet_forward), DiffusionPolicy::sample_chunks (ddpm_chunk,
 // ddim_chunk: noise draw, network, scheduler; items = chunks) and the learner's train_step
 // (gather, noise and timestep draw, forward, MSE, backward, AdamW; items = samples).
 // Single-threaded (mimic never spawns threads).
@@ -49,11 +49,13 @@ struct Fixture {
 void unet_forward(benchmark::State& state) {
   const int batch = static_cast<int>(state.range(0));
   Fixture f(batch);
-  policies::UnetGraph graph(f.policy.net().layout());
-  graph.reserve(batch, kTp);
+  // The inference pass sample_chunks runs once per denoising step.
+  policies::UnetInfer net(f.policy.net().layout());
+  net.prepare(f.policy.params().values().data());
+  net.reserve(batch, kTp);
   const std::vector<std::int32_t> t = {50};
   for (auto _ : state) {
-    graph.forward(f.policy.params().values().data(), f.x.data(), t, f.cond.data(), batch, f.out.data());
+    net.forward(f.x.data(), t, f.cond.data(), batch, f.out.data());
     benchmark::DoNotOptimize(f.out.data());
   }
   state.SetItemsProcessed(state.iterations() * batch);

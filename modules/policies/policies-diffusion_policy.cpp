@@ -119,7 +119,7 @@ void DiffusionPolicy::unnormalize_actions(std::span<float> rows) const {
 }
 
 DiffusionPolicy::DiffusionPolicy(const DiffusionSpec& spec)
-    : spec_(spec), net_(unet_config(spec)), graph_(net_.layout()) {
+    : spec_(spec), net_(unet_config(spec)), infer_(net_.layout()) {
   if (auto ok = validate(spec); !ok) core::check(false, ok.error().message);
   schedule_ = make_schedule(spec.schedule, spec.num_train_steps, spec.clip_sample);
   set_sampler(SamplerKind::ddpm);
@@ -138,7 +138,6 @@ void DiffusionPolicy::reserve(int n) {
   x_.resize(m);
   eps_.resize(m);
   z_.resize(m);
-  graph_.reserve(n, spec_.pred_horizon);
   cap_ = n;
 }
 
@@ -149,13 +148,17 @@ void DiffusionPolicy::sample_chunks(std::span<const float> cond, int n, std::spa
   core::check(n > 0 && cond.size() >= n * cd && out.size() >= n * per && rngs.size() >= static_cast<std::size_t>(n),
               "DiffusionPolicy::sample_chunks: buffer sizes do not match n");
   reserve(n);
+  if (dirty_) {
+    infer_.prepare(net_.params().values().data());
+    dirty_ = false;
+  }
+  infer_.reserve(n, spec_.pred_horizon);
   const std::size_t total = n * per;
   for (int i = 0; i < n; ++i) rngs[i].fill_normal(std::span(x_).subspan(i * per, per));
-  const float* w = net_.params().values().data();
   const int steps = static_cast<int>(plan_.timesteps.size());
   for (int k = 0; k < steps; ++k) {
     tbuf_[0] = plan_.timesteps[static_cast<std::size_t>(k)];
-    graph_.forward(w, x_.data(), tbuf_, cond.data(), n, eps_.data());
+    infer_.forward(x_.data(), tbuf_, cond.data(), n, eps_.data());
     const bool noisy = plan_.coefs[static_cast<std::size_t>(k)].sigma > 0.0f;
     if (noisy)
       for (int i = 0; i < n; ++i) rngs[i].fill_normal(std::span(z_).subspan(i * per, per));

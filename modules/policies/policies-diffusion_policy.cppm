@@ -73,14 +73,26 @@ class DiffusionPolicy {
   /// Builds the network (zero parameters); aborts on an invalid spec (validate first).
   explicit DiffusionPolicy(const DiffusionSpec& spec);
   /// PyTorch default initialisation.
-  void init(core::Rng& rng) { net_.init(rng); }
+  void init(core::Rng& rng) {
+    net_.init(rng);
+    dirty_ = true;
+  }
 
   /// The spec.
   [[nodiscard]] const DiffusionSpec& spec() const { return spec_; }
-  /// The network.
-  [[nodiscard]] ConditionalUnet1D& net() { return net_; }
-  /// The parameters (one slab).
-  [[nodiscard]] nn::ParamSet& params() { return net_.params(); }
+  /// The network (mutable access marks the packed inference weights stale).
+  [[nodiscard]] ConditionalUnet1D& net() {
+    dirty_ = true;
+    return net_;
+  }
+  /// The network, read-only.
+  [[nodiscard]] const ConditionalUnet1D& net() const { return net_; }
+  /// The parameters (one slab); mutable access marks the packed inference weights stale, so the
+  /// next sample_chunks re-packs them.
+  [[nodiscard]] nn::ParamSet& params() {
+    dirty_ = true;
+    return net_.params();
+  }
   /// The parameters, read-only.
   [[nodiscard]] const nn::ParamSet& params() const { return net_.params(); }
   /// The training noise schedule.
@@ -129,7 +141,8 @@ class DiffusionPolicy {
   ConditionalUnet1D net_;
   NoiseSchedule schedule_;
   SamplerPlan plan_;
-  UnetGraph graph_;
+  UnetInfer infer_;
+  bool dirty_ = true;  // weights changed since the last pack
   int cap_ = 0;
   std::vector<float> x_, eps_, z_;         // (cap x T_p x A)
   std::vector<std::int32_t> tbuf_;         // (1)

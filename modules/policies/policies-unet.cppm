@@ -115,8 +115,35 @@ class UnetGraphT {
 extern template class UnetGraphT<float>;
 extern template class UnetGraphT<double>;
 
-/// The float graph training and acting use.
+/// The float graph training uses.
 using UnetGraph = UnetGraphT<float>;
+
+/// The no-grad float32 forward pass acting uses: weights packed once by prepare() into 32-column
+/// panels, every convolution one GEMM over zero-padded channels-last buffers (the im2col rows are
+/// the buffer itself), ConvTranspose1d as two interleaved kernel-2 convolutions, GroupNorm, Mish
+/// and FiLM fused in place. Computes what UnetGraph::forward computes (up to float rounding);
+/// forward() never allocates after reserve().
+class UnetInfer {
+ public:
+  /// An inference pass for `layout` (copied); nothing packed yet.
+  explicit UnetInfer(const UnetLayout& layout);
+  /// Packs the weights of `params` (the slab); call again whenever they change.
+  void prepare(const float* params);
+  /// Sizes the buffers for `batch` samples of `horizon` steps (allocates only when growing).
+  void reserve(int batch, int horizon);
+  /// out (B, H, A) = ε_θ(x, t, cond) with the weights last given to prepare().
+  void forward(const float* x, std::span<const std::int32_t> t, const float* cond, int batch, float* out);
+
+  ~UnetInfer();
+  UnetInfer(UnetInfer&&) noexcept;
+  UnetInfer& operator=(UnetInfer&&) noexcept;
+  UnetInfer(const UnetInfer&) = delete;
+  UnetInfer& operator=(const UnetInfer&) = delete;
+
+ private:
+  struct Impl;  // policies-unet_infer.cpp
+  std::unique_ptr<Impl> impl_;
+};
 
 }  // namespace mimic::policies
 
@@ -161,5 +188,14 @@ template <class T>
 void mish_fwd(T* y, const T* x, std::size_t n);
 template <class T>
 void mish_bwd(T* dx, const T* dy, const T* x, std::size_t n);
+
+// Inference GEMM over row pointers: c[r][0..n) (+)= Σ_p a[r][p]·B[p][·] + bias, with B (k x n)
+// packed by pack_b into panels of kPanel columns (each panel k x kPanel, zero-padded past n).
+inline constexpr int kPanel = 32;
+std::size_t packed_size(int k, int n);
+// Packs B where element (p, j) is src[p·rs + j·cs].
+void pack_b(float* dst, const float* src, int k, int n, std::ptrdiff_t rs, std::ptrdiff_t cs);
+void gemm_rows(int m, int n, int k, const float* const* a, const float* bp, const float* bias, float* const* c,
+               bool accumulate);
 
 }  // namespace mimic::policies::unet_ops

@@ -297,3 +297,28 @@ TEST(Unet, GradientsMatchCentralDifferencesInFloat64) {
     EXPECT_GT(checked, 100);
   }
 }
+
+TEST(Unet, InferencePassMatchesTheTrainingGraph) {
+  for (const auto& cfg : {config(2, 22, 64, {64, 128, 256}), config(3, 5, 16, {8, 16}, 4, 3), config(2, 6, 8, {8, 8, 16}, 2, 5)}) {
+    ConditionalUnet1D net(cfg);
+    core::Rng rng(21);
+    net.init(rng);
+    for (int B : {1, 5}) {
+      const int H = 16;
+      std::vector<float> x(static_cast<std::size_t>(B) * H * cfg.input_dim), g(static_cast<std::size_t>(B) * cfg.global_cond_dim);
+      rng.fill_normal(x);
+      rng.fill_normal(g);
+      std::vector<std::int32_t> t;
+      for (int b = 0; b < B; ++b) t.push_back(static_cast<std::int32_t>(rng.below(100)));
+      std::vector<float> want(x.size()), got(x.size());
+      policies::UnetGraph graph(net.layout());
+      graph.reserve(B, H);
+      graph.forward(net.params().values().data(), x.data(), t, g.data(), B, want.data());
+      policies::UnetInfer infer(net.layout());
+      infer.prepare(net.params().values().data());
+      infer.reserve(B, H);
+      infer.forward(x.data(), t, g.data(), B, got.data());
+      for (std::size_t i = 0; i < want.size(); ++i) EXPECT_NEAR(got[i], want[i], 1e-4 * (1 + std::fabs(want[i]))) << i;
+    }
+  }
+}
