@@ -40,6 +40,9 @@ std::vector<KeyDefault> table_579(std::string_view env, std::string_view algo) {
       {"log_std_max", "2"},
       {"std_eps", "1e-8"},
   };
+  // The course's Reacher expert is the frozen tanh-MLP (ALGORITHMS §4.1, ENVS §5.5): its gentle actions
+  // (|a| < 0.5) are what the handouts' rewards reflect; the analytic expert saturates at ±1.
+  if (!maze) d.push_back({"expert_mode", "course-mlp"});
   if (algo == "dagger") {
     d.push_back({"num_dagger_iters", "10"});
     d.push_back({"num_trajs_per_dagger", "10"});
@@ -62,7 +65,7 @@ std::vector<KeyDefault> table_571(std::string_view task, bool handout_preset) {
   std::vector<KeyDefault> d = {
       {"lr", "1e-3"},          {"batch_size", "32"},         {"episode_length", "50"},
       {"expert_episodes", "5"}, {"eval_episodes", "100"},    {"eval_deterministic", "true"},
-      {"eval_success", "final"}, {"mse_reduction", "mean_all"}};
+      {"eval_success", "final"}, {"mse_reduction", "mean_all"}, {"expert_mode", "course-mlp"}};
   if (task == "behavior_cloning") {
     d.insert(d.end(), {{"hidden_dim", "128"}, {"hidden_depth", "2"}, {"num_epochs", "500"},
                        {"log_every", "50"}, {"log_divisor", "10"}});

@@ -43,7 +43,8 @@ TEST(Aliases, ReacherGaussianBcIs579Table) {
                                   {"eval_episodes", "100"}, {"eval_deterministic", "false"},
                                   {"expert_episodes", "5"}, {"clamp_log_std", "true"}, {"log_std_min", "-5"},
                                   {"log_std_max", "2"}, {"std_eps", "1e-8"}, {"normalize_obs", "false"},
-                                  {"normalize_actions", "false"}, {"seed", "0"}, {"log_every", "1"}});
+                                  {"normalize_actions", "false"}, {"seed", "0"}, {"log_every", "1"},
+                                  {"expert_mode", "course-mlp"}});
 }
 
 TEST(Aliases, PointmazeBcAndAutoregressive) {
@@ -81,7 +82,8 @@ TEST(Aliases, Task571) {
   EXPECT_EQ(bc->handout_checkpoint, "bc_final");
   expect_values(resolved(*bc), {{"hidden_dim", "128"}, {"hidden_depth", "2"}, {"lr", "1e-3"}, {"num_epochs", "500"},
                                 {"batch_size", "32"}, {"eval_deterministic", "true"}, {"eval_episodes", "100"},
-                                {"episode_length", "50"}, {"log_every", "50"}, {"log_divisor", "10"}});
+                                {"episode_length", "50"}, {"log_every", "50"}, {"log_divisor", "10"},
+                                {"expert_mode", "course-mlp"}});
   auto dagger = resolve_main({"", "", "", "dagger", ""});
   ASSERT_TRUE(dagger);
   EXPECT_EQ(dagger->handout_checkpoint, "dagger_final");
