@@ -1,11 +1,17 @@
-// `mimic render --env E [--expert] --episodes k --seed S --out video.mp4|video.gif|frames/`.
+// `mimic render --env E [--expert | --checkpoint C] --episodes k --seed S --out video.mp4|video.gif|frames/`.
 #include "parse_args.h"
 
 #include <cstdint>
 #include <cstdio>
+#include <cstdlib>
+#include <memory>
+#include <span>
 #include <string>
+#include <tuple>
 #include <vector>
 import mimic.core;
+import mimic.checkpoint;
+import mimic.policies;
 import mimic.envs.api;
 import mimic.envs.registry;
 import mimic.envs.render;
@@ -16,6 +22,29 @@ namespace cli = mimic::learners::cli;
 namespace envs = mimic::envs;
 namespace render = mimic::envs::render;
 namespace core = mimic::core;
+namespace pol = mimic::policies;
+
+// A trained policy acting in render's loop like an expert (one env, its own sampling stream).
+class PolicyActor final : public envs::Expert {
+ public:
+  PolicyActor(std::unique_ptr<pol::Policy> policy, pol::ActMode mode) : policy_(std::move(policy)), mode_(mode) {}
+  void prepare(int, std::uint64_t seed) override { rng_ = {core::Rng(core::mix64(seed, 0x706f6c696379ull))}; }  // "policy"
+  void begin_episode(int, std::span<const double>) override {}
+  void act(int, std::span<const double> obs, std::span<double> action) override {
+    policy_->act(obs, 1, action, mode_, rng_);
+  }
+  [[nodiscard]] const pol::PolicySpec& spec() const { return policy_->spec(); }
+
+ private:
+  std::unique_ptr<pol::Policy> policy_;
+  pol::ActMode mode_;
+  std::vector<core::Rng> rng_;  // (1)
+};
+
+std::string metadata(const mimic::checkpoint::Checkpoint& c, const std::string& key) {
+  const auto it = c.metadata.find(key);
+  return it == c.metadata.end() ? std::string() : it->second;
+}
 
 int run(int argc, char** argv) {
   CLI::App app{"Render episodes top-down (cairo) at the env's frame rate: an .mp4 (H.264, yuv420p) or .gif via the "
@@ -25,7 +54,14 @@ int run(int argc, char** argv) {
   int episodes = 1, size = 480, fps = 0;
   std::uint64_t seed = 0;
   std::string out;
-  mimic_cli::add_env_flags(app, flags, mimic_cli::ExpertFlags::flag_and_options);
+  std::string checkpoint;
+  bool deterministic = false, stochastic = false;
+  mimic_cli::add_env_flags(app, flags, mimic_cli::ExpertFlags::flag_and_options, /*env_required=*/false);
+  app.add_option("--checkpoint", checkpoint,
+                 "act with a trained policy (a checkpoint of mimic train); --env then defaults to the policy's env and "
+                 "--max-steps to its episode length");
+  app.add_flag("--deterministic", deterministic, "with --checkpoint: the mean / most likely action");
+  app.add_flag("--stochastic", stochastic, "with --checkpoint: sample actions (default: the run's evaluation mode)");
   app.add_option("--episodes", episodes, "number of episodes (default 1)")->check(CLI::PositiveNumber);
   app.add_option("--seed", seed, "seed of the first reset (later episodes continue its stream), the expert and the random actions (default 0)");
   app.add_option("--out", out, "output: FILE.mp4, FILE.gif, or DIR/ for frame_000000.png, ...")->required();
@@ -35,8 +71,41 @@ int run(int argc, char** argv) {
 
   auto format = render::format_for_path(out);
   if (!format) return cli::report(format.error());
+  const auto bad = [](const std::string& what) { return cli::report(core::make_error(core::ErrorCode::invalid_argument, what)); };
+  if (flags.expert && !checkpoint.empty()) return bad("--expert and --checkpoint exclude each other");
+  if (deterministic && stochastic) return bad("--deterministic and --stochastic exclude each other");
+  std::unique_ptr<envs::Expert> policy_actor;
+  if (!checkpoint.empty()) {
+    auto ckpt = mimic::checkpoint::read_checkpoint(checkpoint);
+    if (!ckpt) return cli::report(ckpt.error());
+    auto policy = pol::from_checkpoint(*ckpt);
+    if (!policy) return cli::report(policy.error().with_context("checkpoint " + checkpoint));
+    if (flags.env.empty()) flags.env = metadata(*ckpt, "env");
+    if (flags.env.empty()) return bad("checkpoint " + checkpoint + ": names no env; pass --env");
+    if (flags.max_steps == 0) {
+      const std::string length = metadata(*ckpt, "episode_length");
+      if (!length.empty()) flags.max_steps = std::atoi(length.c_str());
+    }
+    const bool det = deterministic || (!stochastic && metadata(*ckpt, "eval_deterministic") == "true");
+    policy_actor = std::make_unique<PolicyActor>(std::move(*policy), det ? pol::ActMode::deterministic : pol::ActMode::sample);
+  } else if (deterministic || stochastic) {
+    return bad("--deterministic and --stochastic need --checkpoint");
+  }
+  if (flags.env.empty()) return bad("--env is required (or --checkpoint naming one)");
   auto setup = cli::build_env(flags, flags.expert);
   if (!setup) return cli::report(setup.error());
+  if (policy_actor) {
+    // The policy must fit the env it is rendered in (sizes are always called obs_dim / act_dim).
+    const pol::PolicySpec& ps = static_cast<PolicyActor*>(policy_actor.get())->spec();
+    const envs::EnvSpec& es = setup->env->spec();
+    for (const auto& [what, have, want] : {std::tuple{"obs_dim", ps.obs_dim, es.obs_dim}, std::tuple{"act_dim", ps.act_dim, es.act_dim}}) {
+      if (have != want) {
+        return cli::report(core::make_error(core::ErrorCode::mismatch, std::string(what) + " " + std::to_string(have) +
+                                                                           " != env " + what + " " + std::to_string(want))
+                               .with_context("checkpoint " + checkpoint));
+      }
+    }
+  }
   const envs::Env& env = *setup->env;
   const envs::EnvSpec& spec = env.spec();
   auto renderer = render::Renderer::create(setup->info, spec, size, size);
@@ -52,7 +121,7 @@ int run(int argc, char** argv) {
   envs::EnvData data = env.make_data(1);
   std::vector<double> action(static_cast<std::size_t>(spec.act_dim));
   core::Rng action_rng(core::mix64(seed, 0x72656e646572ull));  // "render": random actions' own stream
-  envs::Expert* expert = flags.expert ? setup->expert.get() : nullptr;
+  envs::Expert* expert = policy_actor ? policy_actor.get() : flags.expert ? setup->expert.get() : nullptr;
   if (expert) expert->prepare(1, seed);
   int successes = 0;
   for (int k = 0; k < episodes; ++k) {

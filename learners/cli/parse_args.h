@@ -42,8 +42,9 @@ enum class ExpertFlags {
 // Adds the shared env flags to `app` (a template so this header needs no module types; Flags is
 // mimic::learners::cli::EnvFlags).
 template <class Flags>
-void add_env_flags(CLI::App& app, Flags& flags, ExpertFlags expert) {
-  app.add_option("--env", flags.env, "environment name (`mimic envs` lists them)")->required();
+void add_env_flags(CLI::App& app, Flags& flags, ExpertFlags expert, bool env_required = true) {
+  CLI::Option* env = app.add_option("--env", flags.env, "environment name (`mimic envs` lists them)");
+  if (env_required) env->required();
   if (expert == ExpertFlags::flag_and_options) {
     app.add_flag("--expert", flags.expert, "act with the env's scripted expert (default: uniform random actions)");
   }

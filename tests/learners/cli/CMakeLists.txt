@@ -5,6 +5,10 @@ if(TARGET mimic_data)
   list(APPEND _cli_tests test_record.cpp)
   list(APPEND _cli_test_deps mimic.data)
 endif()
+if(TARGET mimic_policies)
+  list(APPEND _cli_tests test_cli_render_policy.cpp)
+  list(APPEND _cli_test_deps mimic.policies)
+endif()
 mimic_test(NAME test_learners_cli
   SOURCES ${_cli_tests}
   DEPS ${_cli_test_deps}
@@ -20,3 +24,7 @@ if(Python3_Interpreter_FOUND)
     COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/examples/serve_client.py --mimic $<TARGET_FILE:mimic> --self-test)
   set_tests_properties(serve_python_client PROPERTIES LABELS unit SKIP_RETURN_CODE 77 TIMEOUT 300)
 endif()
+
+# export / plot / sweep / resume through the built binary (their own executable).
+mimic_test(NAME test_learners_cli_extras SOURCES test_cli_export.cpp test_cli_plot.cpp test_cli_sweep.cpp DEPS mimic.checkpoint mimic.core)
+add_dependencies(test_learners_cli_extras mimic)

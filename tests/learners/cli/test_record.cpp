@@ -179,3 +179,33 @@ TEST(Record, BadDatasetInputIsExitTwoNamingThePath) {
   EXPECT_EQ(onto_dir.status, 2);
   EXPECT_NE(onto_dir.err.find("is a directory"), std::string::npos) << onto_dir.err;
 }
+
+TEST(Record, TwoRouteDemonstrationsAreLabelledAndInfoReportsTheSplit) {
+  const auto names = reg::env_names();
+  if (std::find(names.begin(), names.end(), "pointmaze-course") == names.end()) GTEST_SKIP() << "envs.point_maze not built";
+  const fs::path dir = scratch("two_route");
+  const std::string file = (dir / "two.h5").string();
+  const auto c = run_mimic::run({"collect", "--env", "pointmaze-course", "--expert", "--expert-mode", "two-route",
+                                 "--episodes", "16", "--seed", "3", "--out", file});
+  ASSERT_EQ(c.status, 0) << c.err;
+  auto ds = data::read_dataset(file);
+  ASSERT_TRUE(ds.has_value());
+  int left = 0, right = 0;
+  for (const auto& ep : ds->episodes) {
+    const std::string route = ep.labels.at("route");
+    left += route == "left";
+    right += route == "right";
+  }
+  EXPECT_EQ(left + right, 16) << "every successful two-route episode enters one corridor";
+  EXPECT_GT(left, 0);
+  EXPECT_GT(right, 0);
+  const auto info = run_mimic::run({"dataset", "info", file});
+  ASSERT_EQ(info.status, 0);
+  EXPECT_NE(info.out.find("route: left " + std::to_string(left)), std::string::npos) << info.out;
+  EXPECT_NE(info.out.find("right " + std::to_string(right)), std::string::npos) << info.out;
+  // The course controller (default mode) always takes the left corridor.
+  const std::string course = (dir / "course.h5").string();
+  ASSERT_EQ(run_mimic::run({"collect", "--env", "pointmaze-course", "--expert", "--episodes", "6", "--out", course}).status, 0);
+  const auto course_info = run_mimic::run({"dataset", "info", course});
+  EXPECT_NE(course_info.out.find("route: left 6"), std::string::npos) << course_info.out;
+}
