@@ -51,8 +51,8 @@ std::string describe(const DiffusionSpec& s) {
 
 void fit_min_max(std::span<const float> rows, int dim, std::vector<float>& lo, std::vector<float>& hi) {
   core::check(dim > 0 && rows.size() % static_cast<std::size_t>(dim) == 0 && !rows.empty(), "fit_min_max: bad rows");
-  lo.assign(static_cast<std::size_t>(dim), rows[0]);
-  hi.assign(static_cast<std::size_t>(dim), rows[0]);
+  lo.assign(rows.begin(), rows.begin() + dim);  // the first row
+  hi = lo;
   for (std::size_t i = 0; i < rows.size(); ++i) {
     const auto j = i % static_cast<std::size_t>(dim);
     lo[j] = std::min(lo[j], rows[i]);

@@ -1,0 +1,216 @@
+#!/usr/bin/env python3
+"""PyTorch peer of diffusion_bench: the same ConditionalUnet1D (ALGORITHMS.md §6.3, ManiSkill size
+[64, 128, 256] / E 64 / kernel 5, pred_horizon 16, obs 2 x 11, action 2), the same 100-step DDPM
+(diffusers' clipped squaredcos_cap_v2 step, written out here because diffusers is not a Debian
+package) and 10-step DDIM loops, and the same training step (gather, noise and timestep draw,
+forward, MSE, backward, AdamW, LR schedule, EMA). One thread. It runs diffusion_bench in the same
+invocation and prints the ratios mimic/PyTorch of items per CPU second (higher is faster)."""
+import argparse
+import json
+import math
+import os
+import subprocess
+import sys
+import time
+
+import torch
+import torch.nn as nn
+import torch.nn.functional as F
+
+OBS, ACT, TO, TP = 11, 2, 2, 16
+
+
+class Emb(nn.Module):
+    def __init__(self, dim):
+        super().__init__()
+        self.dim = dim
+
+    def forward(self, t):
+        half = self.dim // 2
+        f = torch.exp(torch.arange(half) * -(math.log(10000) / (half - 1)))
+        a = t.float()[:, None] * f[None, :]
+        return torch.cat([a.sin(), a.cos()], dim=-1)
+
+
+def block(i, o, k, g=8):
+    return nn.Sequential(nn.Conv1d(i, o, k, padding=k // 2), nn.GroupNorm(g, o), nn.Mish())
+
+
+class Res(nn.Module):
+    def __init__(self, i, o, cond, k=5):
+        super().__init__()
+        self.blocks = nn.ModuleList([block(i, o, k), block(o, o, k)])
+        self.o = o
+        self.cond_encoder = nn.Sequential(nn.Mish(), nn.Linear(cond, 2 * o))
+        self.residual_conv = nn.Conv1d(i, o, 1) if i != o else nn.Identity()
+
+    def forward(self, x, c):
+        h = self.blocks[0](x)
+        e = self.cond_encoder(c).reshape(c.shape[0], 2, self.o, 1)
+        h = e[:, 0] * h + e[:, 1]
+        return self.blocks[1](h) + self.residual_conv(x)
+
+
+class Unet(nn.Module):
+    def __init__(self, a, g, e=64, dims=(64, 128, 256), k=5):
+        super().__init__()
+        cond = e + g
+        self.enc = nn.Sequential(Emb(e), nn.Linear(e, 4 * e), nn.Mish(), nn.Linear(4 * e, e))
+        all_dims = [a] + list(dims)
+        io = list(zip(all_dims[:-1], all_dims[1:]))
+        self.down = nn.ModuleList()
+        for n, (i, o) in enumerate(io):
+            last = n == len(io) - 1
+            self.down.append(nn.ModuleList([Res(i, o, cond, k), Res(o, o, cond, k),
+                                            nn.Conv1d(o, o, 3, 2, 1) if not last else nn.Identity()]))
+        self.mid = nn.ModuleList([Res(dims[-1], dims[-1], cond, k), Res(dims[-1], dims[-1], cond, k)])
+        self.up = nn.ModuleList()
+        for i, o in reversed(io[1:]):
+            self.up.append(nn.ModuleList([Res(2 * o, i, cond, k), Res(i, i, cond, k), nn.ConvTranspose1d(i, i, 4, 2, 1)]))
+        self.final = nn.Sequential(block(dims[0], dims[0], k), nn.Conv1d(dims[0], a, 1))
+
+    def forward(self, x, t, gc):
+        x = x.transpose(1, 2)
+        c = torch.cat([self.enc(t.expand(x.shape[0])), gc], dim=-1)
+        skips = []
+        for r1, r2, ds in self.down:
+            x = r2(r1(x, c), c)
+            skips.append(x)
+            x = ds(x)
+        for r in self.mid:
+            x = r(x, c)
+        for r1, r2, us in self.up:
+            x = torch.cat([x, skips.pop()], dim=1)
+            x = us(r2(r1(x, c), c))
+        return self.final(x).transpose(1, 2)
+
+
+def schedule():
+    ab = lambda s: math.cos((s + 0.008) / 1.008 * math.pi / 2) ** 2
+    betas = torch.tensor([min(1 - ab((i + 1) / 100) / ab(i / 100), 0.999) for i in range(100)], dtype=torch.float32)
+    return betas, torch.cumprod(1 - betas, 0)
+
+
+def ddpm_sample(net, cond, betas, abar):
+    x = torch.randn(cond.shape[0], TP, ACT)
+    for t in range(99, -1, -1):
+        eps = net(x, torch.tensor([t]), cond)
+        ab, abp = abar[t], abar[t - 1] if t > 0 else torch.tensor(1.0)
+        bt = 1 - ab / abp
+        x0 = ((x - (1 - ab).sqrt() * eps) / ab.sqrt()).clamp(-1, 1)
+        x = abp.sqrt() * bt / (1 - ab) * x0 + (1 - bt).sqrt() * (1 - abp) / (1 - ab) * x
+        if t > 0:
+            x = x + ((1 - abp) / (1 - ab) * bt).clamp(min=1e-20).sqrt() * torch.randn_like(x)
+    return x
+
+
+def ddim_sample(net, cond, abar, steps=10):
+    x = torch.randn(cond.shape[0], TP, ACT)
+    ts = [k * (100 // steps) for k in range(steps - 1, -1, -1)]
+    for n, t in enumerate(ts):
+        eps = net(x, torch.tensor([t]), cond)
+        ab = abar[t]
+        abp = abar[ts[n + 1]] if n + 1 < len(ts) else torch.tensor(1.0)
+        x0 = ((x - (1 - ab).sqrt() * eps) / ab.sqrt()).clamp(-1, 1)
+        e = (x - ab.sqrt() * x0) / (1 - ab).sqrt()
+        x = abp.sqrt() * x0 + (1 - abp).sqrt() * e
+    return x
+
+
+def timed(step, min_time, warmup=2):
+    """Calls per CPU second of this thread (Google Benchmark's items_per_second is per CPU second too)."""
+    for _ in range(warmup):
+        step()
+    n, t0 = 0, time.thread_time()
+    while True:
+        step()
+        n += 1
+        dt = time.thread_time() - t0
+        if dt >= min_time:
+            return n / dt
+
+
+def torch_workloads(min_time):
+    torch.set_num_threads(1)
+    torch.manual_seed(0)
+    net = Unet(ACT, TO * OBS)
+    betas, abar = schedule()
+    res = {}
+    with torch.no_grad():
+        for b in (1, 64):
+            x, c = torch.randn(b, TP, ACT), torch.randn(b, TO * OBS)
+            res[f"unet_forward/{b}"] = b * timed(lambda: net(x, torch.tensor([50]), c), min_time)
+            res[f"ddpm_chunk/{b}"] = b * timed(lambda: ddpm_sample(net, c, betas, abar), min_time, warmup=1)
+            res[f"ddim_chunk/10/{b}"] = b * timed(lambda: ddim_sample(net, c, abar), min_time, warmup=1)
+    n, bs = 2000, 256
+    obs, act = torch.randn(n, TO * OBS), torch.randn(n, TP, ACT)
+    opt = torch.optim.AdamW(net.parameters(), lr=1e-4, betas=(0.95, 0.999), weight_decay=1e-6)
+    sched = torch.optim.lr_scheduler.LambdaLR(opt, lambda s: min(1.0, s / 500))
+    ema = [p.detach().clone() for p in net.parameters()]
+    state = {"s": 0}
+
+    def train_step():
+        idx = torch.randint(0, n, (bs,))
+        o, a = obs[idx], act[idx]
+        eps = torch.randn_like(a)
+        t = torch.randint(0, 100, (bs,))
+        ab = abar[t][:, None, None]
+        loss = F.mse_loss(net(ab.sqrt() * a + (1 - ab).sqrt() * eps, t, o), eps)
+        opt.zero_grad()
+        loss.backward()
+        opt.step()
+        sched.step()
+        state["s"] += 1
+        s = state["s"] - 1
+        d = 0.0 if s == 0 else min((1 + s) / (10 + s), 0.9999)
+        with torch.no_grad():
+            for e, p in zip(ema, net.parameters()):
+                e.sub_((1 - d) * (e - p))
+
+    res["diffusion_train_step/256"] = bs * timed(train_step, min_time)
+    return res, torch.__version__, sum(p.numel() for p in net.parameters())
+
+
+def mimic_workloads(bench, min_time):
+    cmd = [bench, "--benchmark_format=json", f"--benchmark_min_time={min_time}"]
+    data = json.loads(subprocess.run(cmd, capture_output=True, text=True, check=True).stdout)
+    return {b["name"]: b["items_per_second"] for b in data["benchmarks"] if "items_per_second" in b}
+
+
+# Targets of issue 5 as speed-up factors over PyTorch (ddpm_chunk/1 is an absolute ≤ 80 ms).
+TARGETS = {"unet_forward/1": 3.5, "ddpm_chunk/64": 1.5, "diffusion_train_step/256": 1.3}
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--bench", default="build/bench/diffusion/diffusion_bench", help="diffusion_bench binary")
+    ap.add_argument("--min-time", type=float, default=2.0, help="CPU seconds per workload, each side")
+    ap.add_argument("--repeat", type=int, default=1, help="alternating runs per side; the best rate is kept")
+    args = ap.parse_args()
+    if not os.access(args.bench, os.X_OK):
+        sys.exit(f"diffusion_peer: {args.bench}: not an executable diffusion_bench (build it first)")
+    mimic, peer = {}, {}
+    for _ in range(max(1, args.repeat)):
+        for dst, src in ((mimic, mimic_workloads(args.bench, args.min_time)),):
+            for k, v in src.items():
+                dst[k] = max(v, dst.get(k, 0.0))
+        t, version, nparams = torch_workloads(args.min_time)
+        for k, v in t.items():
+            peer[k] = max(v, peer.get(k, 0.0))
+    print(f"# PyTorch {version}, torch.set_num_threads(1), {nparams:,} parameters; items per CPU second; "
+          f"load average {os.getloadavg()[0]:.1f}")
+    hdr = f"{'workload':<28}{'mimic ms':>11}{'PyTorch ms':>12}{'speed-up':>10}{'target':>10}"
+    print(hdr)
+    print("-" * len(hdr))
+    for name, t in peer.items():
+        if name not in mimic:
+            print(f"{name:<28}{'missing':>11}")
+            continue
+        items = int(name.split("/")[-1])
+        m_ms, t_ms = 1e3 * items / mimic[name], 1e3 * items / t
+        tgt = f">={TARGETS[name]:.1f}x" if name in TARGETS else ("<=80 ms" if name == "ddpm_chunk/1" else "")
+        print(f"{name:<28}{m_ms:>11.2f}{t_ms:>12.2f}{mimic[name] / t:>9.2f}x{tgt:>10}")
+
+
+if __name__ == "__main__":
+    main()
