@@ -1,6 +1,6 @@
 mimic_module(NAME mimic.learners.diffusion
-  INTERFACES diffusion.cppm diffusion-chunks.cppm diffusion-trainer.cppm diffusion-run.cppm
-  SOURCES diffusion-chunks.cpp diffusion-trainer.cpp diffusion-run.cpp diffusion-io.cpp
+  INTERFACES diffusion.cppm diffusion-chunks.cppm diffusion-trainer.cppm diffusion-run.cppm diffusion-cli.cppm
+  SOURCES diffusion-chunks.cpp diffusion-trainer.cpp diffusion-run.cpp diffusion-io.cpp diffusion-cli.cpp
   DEPS mimic.core mimic.nn mimic.optim mimic.policies mimic.checkpoint mimic.envs.api mimic.envs.registry
        mimic.envs.point_maze mimic.learners.common
   PRIVATE_LIBS nlohmann_json::nlohmann_json)

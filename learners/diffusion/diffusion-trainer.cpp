@@ -38,7 +38,7 @@ Recipe course_recipe() {
   r.warmup_fraction = 0.1;
   r.batch_size = 128;
   r.drop_last = false;
-  r.epochs = 20;
+  r.epochs = 8;  // ≈ 2,500 steps on 200 course demonstrations: within 15 minutes on one core
   r.ema = false;
   return r;
 }
@@ -62,7 +62,7 @@ Recipe maniskill_recipe() {
   // MS-DP's batch is 1024 for 30,000+ iterations on a GPU; mimic's CPU default is smaller/shorter.
   r.batch_size = 128;
   r.drop_last = true;
-  r.total_iters = 4000;
+  r.total_iters = 3000;
   r.ema = true;
   r.eval_every = 2000;
   return r;

@@ -5,3 +5,4 @@ export module mimic.learners.diffusion;
 export import :chunks;
 export import :trainer;
 export import :run;
+export import :cli;
