@@ -282,6 +282,7 @@ int run_plan(const L::RunPlan& plan, const TrainFlags& f) {
     o.beta_p = c.real("beta_p");
     o.beta_per_episode = c.text("beta_granularity") == "episode";
     o.log_every = static_cast<int>(c.integer("log_every"));
+    o.fresh_labels = c.text("relabel") == "state";
     o.seed = stream(seed, kLoop);
     auto r = L::dagger::train_dagger(policy, demos, env, *expert, o, order, stdout,
                                      [&](int round, std::int64_t step, double loss, double) {

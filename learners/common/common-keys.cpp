@@ -80,6 +80,9 @@ std::vector<ConfigKey> algo_keys(std::string_view algo) {
     k.push_back({"num_dagger_iters", T::integer, "10", "train / roll out / relabel / aggregate rounds"});
     k.push_back({"num_trajs_per_dagger", T::integer, "10", "learner rollouts relabelled per round"});
     k.push_back({"rollout_deterministic", T::boolean, "false", "learner rollouts use the mean/mode action"});
+    k.push_back({"relabel", T::text, "state",
+                 "'state': each visited state is labelled by a freshly started expert (Markovian labels); 'path': the "
+                 "expert is started once per path and tracks it (the reference; a waypoint tracker then lags the learner)"});
     k.push_back({"beta_schedule", T::text, "none",
                  "expert mixing: 'none' (beta = 0), 'linear' (min(1, (R - r)/R)) or 'exponential' (p^r)"});
     k.push_back({"beta_rounds", T::integer, "15", "R of the linear beta schedule"});
@@ -162,6 +165,8 @@ core::Expected<void> validate_config(const Config& c) {
     const auto& s = c.text("beta_schedule");
     if (s != "none" && s != "linear" && s != "exponential")
       return bad("beta_schedule", "must be one of: none, linear, exponential; got '" + s + "'");
+    if (c.text("relabel") != "state" && c.text("relabel") != "path")
+      return bad("relabel", "must be one of: state, path; got '" + c.text("relabel") + "'");
     const auto& g = c.text("beta_granularity");
     if (g != "step" && g != "episode") return bad("beta_granularity", "must be one of: step, episode; got '" + g + "'");
     if (c.integer("beta_rounds") <= 0) return bad("beta_rounds", "must be positive");

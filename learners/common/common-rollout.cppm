@@ -23,6 +23,8 @@ struct RolloutOptions {
   double beta = 0.0;                  // probability that the expert's action is executed (needs an expert)
   bool beta_per_episode = false;      // one β draw per episode instead of per step
   bool label = false;                 // store the expert's action at every visited state (needs an expert)
+  bool fresh_labels = false;          // label each state with a freshly started expert (begin_episode at that
+                                      // state): a stateful tracker's label then depends on the state alone
 };
 
 /// Runs `options.episodes` episodes. With a policy, it acts (and the expert labels / mixes in when

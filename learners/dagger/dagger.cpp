@@ -70,6 +70,7 @@ core::Expected<DaggerResult> train_dagger(policies::Policy& policy, Transitions&
     ro.beta = beta_at(o, round);
     ro.beta_per_episode = o.beta_per_episode;
     ro.label = true;
+    ro.fresh_labels = o.fresh_labels;
     const auto paths = rollout(env, &policy, &expert, ro);
     double sum = 0.0;
     for (const auto& p : paths) {

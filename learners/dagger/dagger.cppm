@@ -28,6 +28,7 @@ struct DaggerOptions {
   int beta_rounds = 15;               // R of LinearBetaSchedule
   double beta_p = 0.5;                // p of ExponentialBetaSchedule
   bool beta_per_episode = false;      // mixing granularity
+  bool fresh_labels = true;           // relabel each state with a freshly started expert (see RolloutOptions)
   int log_every = 1;                  // print `[%d, %5d] loss: %.8f` every N epochs (0 = none, 571)
   std::uint64_t seed = 0;             // rollouts of round r use streams derived from (seed, r)
 };
