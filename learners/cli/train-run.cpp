@@ -213,6 +213,7 @@ int run_plan(const L::RunPlan& plan, const TrainFlags& f) {
       ro.episode_length = length;
       ro.env_seed = stream(seed, kDemoEnv);
       ro.expert_seed = stream(seed, kDemoExpert);
+      ro.fresh_labels = c.text("demo_expert_reset") == "state";
       if (ro.episodes <= 0) return fail(make_error(ErrorCode::invalid_argument, "expert_episodes must be positive without --dataset"));
       const auto paths = L::rollout(env, nullptr, expert.get(), ro);
       for (const auto& p : paths) demos.append(p);

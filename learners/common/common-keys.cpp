@@ -43,6 +43,8 @@ void add_common(std::vector<ConfigKey>& k) {
 void add_demos(std::vector<ConfigKey>& k) {
   k.push_back({"expert_episodes", T::integer, "5", "demonstrations collected with the env's expert when no --dataset is given"});
   k.push_back({"expert_mode", T::text, "", "the env's expert mode for demonstrations and labels ('' = the env's default)"});
+  k.push_back({"demo_expert_reset", T::text, "episode",
+               "demonstrations: the expert starts once per 'episode' (the course) or afresh at every 'state' (Markovian actions)"});
   k.push_back({"expert_carry_over", T::boolean, "false",
                "keep the expert's internal state across episodes (course quirk; default resets per episode)"});
   k.push_back({"batch_size", T::integer, "32", "minibatch size (the last partial batch of an epoch is dropped)"});
@@ -171,6 +173,8 @@ core::Expected<void> validate_config(const Config& c) {
     if (g != "step" && g != "episode") return bad("beta_granularity", "must be one of: step, episode; got '" + g + "'");
     if (c.integer("beta_rounds") <= 0) return bad("beta_rounds", "must be positive");
   }
+  if (c.has("demo_expert_reset") && c.text("demo_expert_reset") != "episode" && c.text("demo_expert_reset") != "state")
+    return bad("demo_expert_reset", "must be one of: episode, state; got '" + c.text("demo_expert_reset") + "'");
   if (c.has("expert_carry_over") && c.boolean("expert_carry_over"))
     return core::make_error(ErrorCode::unsupported, "config key 'expert_carry_over' = true is not implemented yet "
                                                     "(the expert is reset at the start of every path)");

@@ -80,7 +80,7 @@ std::vector<Path> rollout(const envs::Env& env, policies::Policy* policy, envs::
       p.obs.insert(p.obs.end(), ob.begin(), ob.end());
       double* act = step_actions.data() + static_cast<std::size_t>(k) * ad;
       if (use_expert) {
-        if (o.fresh_labels && policy != nullptr) expert->begin_episode(k, ob);
+        if (o.fresh_labels && t > 0) expert->begin_episode(k, ob);
         expert->act(k, ob, label);
         if (o.label || policy == nullptr) p.labels.insert(p.labels.end(), label.begin(), label.end());
         bool take_expert = policy == nullptr;
