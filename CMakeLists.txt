@@ -36,3 +36,7 @@ endforeach()
 
 add_subdirectory(tests)
 
+
+# `cmake --install` → a find_package(mimic) package (cmake/MimicInstall.cmake; examples/embed uses it).
+include(MimicInstall)
+mimic_install()
