@@ -8,6 +8,8 @@
 #include <sstream>
 #include <string>
 
+#include <unistd.h>
+
 namespace {
 struct Output {
   std::string out;
@@ -18,7 +20,9 @@ struct Output {
 Output run(const std::string& args) {
   const std::string dir = std::string(MIMIC_BINARY_DIR) + "/cli-train-test";
   std::filesystem::create_directories(dir);
-  const std::string err_file = dir + "/stderr.txt";
+  // ctest runs the cases of this file in parallel: one stderr file per call.
+  static int calls = 0;
+  const std::string err_file = dir + "/stderr-" + std::to_string(getpid()) + "-" + std::to_string(calls++) + ".txt";
   const std::string cmd = "cd " + dir + " && " + std::string(MIMIC_BINARY_DIR) + "/mimic " + args + " 2>" + err_file;
   Output o;
   std::FILE* pipe = popen(cmd.c_str(), "r");
