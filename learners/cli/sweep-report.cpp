@@ -184,6 +184,7 @@ int write_report(const std::string& out, const std::vector<Param>& params, const
   } else {
     const auto [lo, hi] = std::minmax_element(xs.begin(), xs.end());
     chart.x_log = *lo > 0 && *hi / *lo >= 50;
+    if (xs.size() <= 12) chart.x_ticks = xs;  // tick exactly the swept values
   }
   std::map<std::vector<std::string>, std::size_t> curve_of;  // the other params' values → series
   std::vector<plot::Series> means, seeds;
@@ -202,6 +203,8 @@ int write_report(const std::string& out, const std::vector<Param>& params, const
       s.color = m.color;
       s.line = false;
       s.marker = plot::Marker::triangle;
+      s.opacity = 0.45;
+      s.dx = 9;  // beside the mean's error bar, not on it
       seeds.push_back(s);
     }
     const std::size_t xi = static_cast<std::size_t>(

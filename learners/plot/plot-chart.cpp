@@ -79,8 +79,13 @@ core::Expected<void> draw_panel(cairo_t* cr, const Chart& c, double ox, double o
       xt.push_back(static_cast<double>(i));
       xl.push_back(c.x_categories[i]);
     }
-  } else if (c.x_log) {
+  } else if (c.x_log && c.x_ticks.empty()) {
     for (double v : log_ticks(std::pow(10.0, xr.lo), std::pow(10.0, xr.hi))) {
+      xt.push_back(v);
+      xl.push_back(short_number(v));
+    }
+  } else if (!c.x_ticks.empty()) {
+    for (double v : c.x_ticks) {
       xt.push_back(v);
       xl.push_back(short_number(v));
     }
@@ -112,7 +117,7 @@ core::Expected<void> draw_panel(cairo_t* cr, const Chart& c, double ox, double o
     const Rgb col = kPalette[(s.color >= 0 ? s.color : static_cast<int>(i)) % kPaletteSize];
     const std::size_t n = std::min(s.x.size(), s.y.size());
     auto px = [&](std::size_t k) {
-      return c.x_categories.empty() ? ax.tx(s.x[k]) : ax.px0 + (s.x[k] - xr.lo) / (xr.hi - xr.lo) * ax.pw;
+      return s.dx + (c.x_categories.empty() ? ax.tx(s.x[k]) : ax.px0 + (s.x[k] - xr.lo) / (xr.hi - xr.lo) * ax.pw);
     };
     const bool has_iv = s.y_low.size() >= n && s.y_high.size() >= n && n > 0;
     if (has_iv && s.band) {
@@ -132,7 +137,7 @@ core::Expected<void> draw_panel(cairo_t* cr, const Chart& c, double ox, double o
         }
       }
     } else if (has_iv) {
-      set_rgb(cr, col);
+      set_rgb(cr, col, s.opacity);
       cairo_set_line_width(cr, 1.6);
       for (std::size_t k = 0; k < n; ++k) {
         if (!std::isfinite(ax.ty(s.y_low[k])) || !std::isfinite(ax.ty(s.y_high[k]))) continue;
@@ -144,7 +149,7 @@ core::Expected<void> draw_panel(cairo_t* cr, const Chart& c, double ox, double o
       cairo_stroke(cr);
     }
     if (s.line) {
-      set_rgb(cr, col);
+      set_rgb(cr, col, s.opacity);
       cairo_set_line_width(cr, 2.2);
       cairo_set_line_join(cr, CAIRO_LINE_JOIN_ROUND);
       if (s.dashed) {
@@ -162,7 +167,7 @@ core::Expected<void> draw_panel(cairo_t* cr, const Chart& c, double ox, double o
       cairo_set_dash(cr, nullptr, 0, 0);
     }
     if (s.marker != Marker::none) {
-      set_rgb(cr, col);
+      set_rgb(cr, col, s.opacity);
       for (std::size_t k = 0; k < n; ++k) {
         if (std::isfinite(ax.ty(s.y[k])) && std::isfinite(s.x[k])) marker(cr, s.marker, px(k), ax.ty(s.y[k]), 4.2);
       }

@@ -23,6 +23,8 @@ struct Series {
   bool band = false;            // intervals as a translucent band instead of error bars
   int color = -1;               // palette index (-1 = the series' position in the chart)
   bool dashed = false;
+  double opacity = 1.0;         // of lines, markers and error bars
+  double dx = 0.0;              // horizontal pixel offset (points beside another series' bars)
 };
 
 /// One panel: axes with ticks and labels, a title, the series and a legend.
@@ -36,6 +38,7 @@ struct Chart {
   bool x_log = false;                    // log10 x axis (all x must be positive)
   bool y_log = false;                    // log10 y axis (non-positive y values are left out)
   std::vector<std::string> x_categories; // non-empty: x values are indices 0..k−1 named by these
+  std::vector<double> x_ticks;           // explicit x tick positions in data units (empty = automatic)
   std::string note;                      // small grey text in the plot area's top-left corner
 };
 

@@ -136,7 +136,7 @@ void draw_legend(cairo_t* cr, const Chart& c, const Axes& ax) {
     const Rgb col = kPalette[(s.color >= 0 ? s.color : shown[r]) % kPaletteSize];
     const double cy = best_y + pad / 2 + row * (static_cast<double>(r) + 0.5);
     const double lx = best_x + pad;
-    set_rgb(cr, col);
+    set_rgb(cr, col, s.opacity);
     if (s.line) {
       cairo_set_line_width(cr, 2.2);
       if (s.dashed) {

@@ -26,11 +26,16 @@ std::optional<std::string> slurp(const std::string& path) {
   return ss.str();
 }
 
+// The legend name of a run folder: its last component, or the last two for sweep cells
+// (".../expert_episodes=5/seed-2"), whose last component alone says only the seed.
 std::string folder_name(const std::string& dir) {
   std::filesystem::path p(dir);
   while (!p.empty() && p.filename().empty()) p = p.parent_path();  // "runs/a/" → "runs/a"
   const auto name = p.filename().string();
-  return name.empty() || name == "." ? dir : name;
+  if (name.empty() || name == ".") return dir;
+  const auto parent = p.parent_path().filename().string();
+  if (name.rfind("seed-", 0) == 0 && !parent.empty() && parent != ".") return parent + "/" + name;
+  return name;
 }
 
 std::string json_text(const nlohmann::json& j, const char* key) {
@@ -203,6 +208,15 @@ core::Expected<void> write_overlay_plot(std::span<const std::string> run_dirs, c
     auto r = read_run(d);
     if (!r) return r.error();
     runs.push_back(std::move(*r));
+  }
+  // Equal legend names (runs/a/x and runs/b/x) fall back to the folders as given.
+  for (std::size_t i = 0; i < runs.size(); ++i) {
+    for (std::size_t j = 0; j < runs.size(); ++j) {
+      if (i != j && runs[i].name == runs[j].name) {
+        runs[i].name = runs[i].dir;
+        break;
+      }
+    }
   }
   Figure f;
   f.panels.push_back(loss_chart(runs));

@@ -59,6 +59,11 @@ TEST(Runs, ReadRunCollectsMetricsConfigAndEval) {
   auto s = plot::read_run(dir.string() + "/");
   ASSERT_TRUE(s);
   EXPECT_EQ(s->name, "a");
+  // A sweep cell is named with its setting, not just its seed.
+  const auto cell = fake_run("expert_episodes=5/seed-2", 0.5);
+  auto c = plot::read_run(cell.string());
+  ASSERT_TRUE(c);
+  EXPECT_EQ(c->name, "expert_episodes=5/seed-2");
 }
 
 TEST(Runs, ChartsHoldOneCurvePerRunAndTheFinalPoint) {
