@@ -18,6 +18,7 @@ struct BcOptions {
   double lr = 1e-4;              // Adam, constant
   int log_every = 1;             // loss line every N epochs (iterations in iteration mode); 0 = none
   double log_divisor = 0.0;      // 0: running loss / batches (579); 10 reproduces 571's running_loss/10.
+  int start_epoch = 0;           // --resume: epochs (iteration mode: log blocks) already done
 };
 
 /// Called after every epoch (or every log_every iterations) with the epoch index, the optimiser steps
@@ -32,8 +33,10 @@ struct BcResult {
 
 /// Trains `policy` on `data` by minibatch maximum likelihood (Gaussian, autoregressive) or MSE
 /// (deterministic MLP). Prints the handout's loss line `[%d] loss: %.8f` (or `Iteration {i}, loss: …`
-/// in iteration mode) to `out` (may be null). `data_rng` draws every permutation.
+/// in iteration mode) to `out` (may be null). `data_rng` draws every permutation. With `trainer`
+/// (built on `policy` with Adam(lr), state possibly restored by --resume) it is used instead of a fresh one.
 core::Expected<BcResult> train_bc(policies::Policy& policy, const Transitions& data, const BcOptions& options,
-                                  core::Rng& data_rng, std::FILE* out, const EpochHook& hook = {});
+                                  core::Rng& data_rng, std::FILE* out, const EpochHook& hook = {},
+                                  Trainer* trainer = nullptr);
 
 }  // namespace mimic::learners::bc

@@ -1,6 +1,7 @@
 module;
 #include <cstdint>
 #include <span>
+#include <utility>
 #include <vector>
 export module mimic.learners.common:trainer;
 import mimic.core;
@@ -41,6 +42,18 @@ class Trainer {
   [[nodiscard]] std::int64_t steps() const { return steps_; }
   /// The optimiser (its state is part of a resumable checkpoint).
   [[nodiscard]] optim::Optimizer& optimizer() { return optimizer_; }
+  /// The iteration-mode sampler's current permutation (empty between epochs in epoch mode) and
+  /// how much of it is used: with steps() and the optimiser, what `--resume` saves.
+  [[nodiscard]] const std::vector<std::int64_t>& permutation() const { return perm_; }
+  /// Rows of permutation() already drawn.
+  [[nodiscard]] std::int64_t permutation_position() const { return perm_pos_; }
+  /// Restores steps() and the sampler position from a resumable checkpoint (the optimiser's own
+  /// state is restored through optimizer()).
+  void restore(std::int64_t steps, std::vector<std::int64_t> permutation, std::int64_t position) {
+    steps_ = steps;
+    perm_ = std::move(permutation);
+    perm_pos_ = position;
+  }
 
  private:
   core::Expected<double> batch_step(const Transitions& data, std::span<const std::int64_t> rows);

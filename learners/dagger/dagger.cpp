@@ -3,6 +3,7 @@ module;
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <optional>
 #include <string>
 #include <vector>
 module mimic.learners.dagger;
@@ -34,7 +35,7 @@ core::Expected<BetaSchedule> parse_beta_schedule(const std::string& name) {
 
 core::Expected<DaggerResult> train_dagger(policies::Policy& policy, Transitions& data, const envs::Env& env,
                                           envs::Expert& expert, const DaggerOptions& o, core::Rng& data_rng,
-                                          std::FILE* out, const RoundHook& hook) {
+                                          std::FILE* out, const RoundHook& hook, Trainer* external) {
   const auto& spec = env.spec();
   if (data.obs_dim != spec.obs_dim || data.act_dim != spec.act_dim) {
     return core::make_error(core::ErrorCode::mismatch, "dagger: data obs_dim " + std::to_string(data.obs_dim) +
@@ -42,9 +43,11 @@ core::Expected<DaggerResult> train_dagger(policies::Policy& policy, Transitions&
                                                            " != env obs_dim " + std::to_string(spec.obs_dim) +
                                                            " / act_dim " + std::to_string(spec.act_dim));
   }
-  Trainer trainer(policy, optim::adam(o.lr));
+  std::optional<Trainer> own;
+  if (!external) own.emplace(policy, optim::adam(o.lr));
+  Trainer& trainer = external ? *external : *own;
   DaggerResult result;
-  for (int round = 0; round < o.num_dagger_iters; ++round) {
+  for (int round = o.start_round; round < o.num_dagger_iters; ++round) {
     double last_loss = 0.0;
     for (int epoch = 0; epoch < o.epochs_per_iter; ++epoch) {
       if (data.size() < o.batch_size) {

@@ -31,6 +31,7 @@ struct DaggerOptions {
   bool fresh_labels = true;           // relabel each state with a freshly started expert (see RolloutOptions)
   int log_every = 1;                  // print `[%d, %5d] loss: %.8f` every N epochs (0 = none, 571)
   std::uint64_t seed = 0;             // rollouts of round r use streams derived from (seed, r)
+  int start_round = 0;                // --resume: rounds already done (`data` then holds their aggregate)
 };
 
 /// β of round r under the schedule: linear min(1, max(0, (R − r)/R)), exponential p^r, none 0.
@@ -50,9 +51,10 @@ struct DaggerResult {
 /// The course loop: per round, E epochs of minibatch training on the aggregated data (one Adam for the
 /// run), then num_trajs_per_dagger learner rollouts whose every visited state is labelled once by
 /// `expert`, aggregated into `data`; prints the handout's lines to `out` (may be null).
+/// With `trainer` (built on `policy` with Adam(lr), possibly restored by --resume) it is used instead of a fresh one.
 core::Expected<DaggerResult> train_dagger(policies::Policy& policy, Transitions& data, const envs::Env& env,
                                           envs::Expert& expert, const DaggerOptions& options, core::Rng& data_rng,
-                                          std::FILE* out, const RoundHook& hook = {});
+                                          std::FILE* out, const RoundHook& hook = {}, Trainer* trainer = nullptr);
 
 /// Parses "none" | "linear" | "exponential".
 core::Expected<BetaSchedule> parse_beta_schedule(const std::string& name);

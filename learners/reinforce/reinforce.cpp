@@ -3,6 +3,7 @@ module;
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -38,19 +39,23 @@ void normalize(std::span<double> values) {
 
 core::Expected<ReinforceResult> train_reinforce(policies::Policy& policy, policies::Policy& baseline,
                                                 const envs::Env& env, const ReinforceOptions& o, core::Rng& data_rng,
-                                                std::FILE* out, const IterHook& hook) {
+                                                std::FILE* out, const IterHook& hook, Trainer* policy_external,
+                                                Trainer* baseline_external) {
   const auto& spec = env.spec();
   core::check(baseline.spec().act_dim == 1 && baseline.spec().kind == policies::PolicyKind::mlp,
               "train_reinforce: the baseline must be a deterministic MLP with one output");
-  Trainer policy_trainer(policy, optim::adam(o.lr));
-  Trainer baseline_trainer(baseline, optim::adam(o.baseline_lr));
+  std::optional<Trainer> own_policy, own_baseline;
+  if (!policy_external) own_policy.emplace(policy, optim::adam(o.lr));
+  if (!baseline_external) own_baseline.emplace(baseline, optim::adam(o.baseline_lr));
+  Trainer& policy_trainer = policy_external ? *policy_external : *own_policy;
+  Trainer& baseline_trainer = baseline_external ? *baseline_external : *own_baseline;
   ReinforceResult result;
   Transitions value_data;
   value_data.obs_dim = spec.obs_dim;
   value_data.act_dim = 1;
   std::vector<float> obs_f, act_f, weights;
   std::vector<double> b;
-  for (int it = 0; it < o.num_iters; ++it) {
+  for (int it = o.start_iter; it < o.num_iters; ++it) {
     RolloutOptions ro;
     ro.episodes = o.num_trajs;
     ro.episode_length = o.episode_length;

@@ -25,6 +25,7 @@ struct ReinforceOptions {
   int baseline_batch_size = 64;  // N // 64 minibatches per epoch, remainder dropped
   int log_every = 10;            // `Episode: …` line every N iterations (0 = none)
   std::uint64_t seed = 0;        // iteration i's rollouts use streams derived from (seed, i)
+  int start_iter = 0;            // --resume: iterations already done
 };
 
 /// Returns-to-go of one trajectory: G_{T−1} = r_{T−1}, G_t = r_t + γ·G_{t+1}.
@@ -47,8 +48,11 @@ struct ReinforceResult {
 /// deterministic MLP with act_dim 1, trained by MSE). Per iteration: sample num_trajs trajectories,
 /// log, compute normalised returns-to-go, fit the baseline (baseline_epochs × N // batch minibatches),
 /// then ONE policy step on −mean(log π(a|s)·(G − b(s))) over all N states, b from the updated baseline.
+/// With `policy_trainer` / `baseline_trainer` (Adam(lr) / Adam(baseline_lr) on the two nets, possibly
+/// restored by --resume) they are used instead of fresh ones.
 core::Expected<ReinforceResult> train_reinforce(policies::Policy& policy, policies::Policy& baseline,
                                                 const envs::Env& env, const ReinforceOptions& options,
-                                                core::Rng& data_rng, std::FILE* out, const IterHook& hook = {});
+                                                core::Rng& data_rng, std::FILE* out, const IterHook& hook = {},
+                                                Trainer* policy_trainer = nullptr, Trainer* baseline_trainer = nullptr);
 
 }  // namespace mimic::learners::reinforce
