@@ -26,7 +26,7 @@ set(MIMIC_LAYERS
   physics/bullet physics/box2d
   envs/api envs/reacher envs/inverted_pendulum envs/point_maze envs/registry
   envs/render
-  learners/common learners/bc learners/dagger learners/reinforce learners/diffusion learners/plot learners/cli
+  learners/common learners/bc learners/dagger learners/reinforce learners/diffusion learners/plot learners/resume learners/cli
   bench)
 foreach(layer IN LISTS MIMIC_LAYERS)
   if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${layer}/CMakeLists.txt")
