@@ -1,0 +1,72 @@
+module;
+#include <chrono>
+#include <string>
+#include <vector>
+export module mimic.learners.resume;
+import mimic.core;
+import mimic.checkpoint;
+import mimic.policies;
+import mimic.learners.common;
+
+export namespace mimic::learners::resume {
+
+/// The run's bookkeeping at a snapshot: where the loop continues and what the run folder holds so far.
+struct Progress {
+  int next = 0;                      // epochs / DAgger rounds / REINFORCE iterations completed
+  double best = -1.0;                // best periodic success rate so far (best.ckpt)
+  bool saved_best = false;           // best.ckpt was written by a periodic evaluation
+  int last_good_epoch = -1;          // the NaN stop's last finite epoch
+  std::string metrics_csv;           // metrics.csv as it stood
+  std::vector<std::string> command;  // the command line after `mimic` ("train", "--env", ...), for --resume DIR alone
+};
+
+/// The live objects of a training loop that a snapshot captures and restores. Null members are
+/// absent for that algorithm (baseline* only for REINFORCE, data only for DAgger).
+struct Loop {
+  policies::Policy* policy = nullptr;
+  Trainer* trainer = nullptr;             // the policy's optimiser and sampler state
+  core::Rng* order = nullptr;             // the data-order stream
+  policies::Policy* baseline = nullptr;   // REINFORCE's value baseline
+  Trainer* baseline_trainer = nullptr;
+  Transitions* data = nullptr;            // DAgger's aggregated data
+};
+
+/// A snapshot read back: the raw checkpoint (tensors, RNG states) and the bookkeeping.
+struct Snapshot {
+  checkpoint::Checkpoint ckpt;
+  Progress progress;
+};
+
+/// The snapshot's file name inside a run folder.
+inline constexpr const char* kFileName = "resume.ckpt";
+
+/// Writes the snapshot to `path` atomically (temp + fsync + rename): a SIGKILL at any moment
+/// leaves either the previous snapshot or this one. Whole parameter slabs are stored, so a
+/// restore is bitwise.
+core::Expected<void> save(const std::string& path, const Loop& loop, const Progress& progress);
+
+/// Reads a snapshot; a missing or corrupt file is one error naming the path and the cause.
+core::Expected<Snapshot> load(const std::string& path);
+
+/// Copies the snapshot into `loop`: weights, optimiser moments and t, step counts, sampler
+/// permutation, the data-order RNG and DAgger's data. A snapshot of another architecture or
+/// algorithm is ErrorCode::mismatch naming the first entry that does not fit.
+core::Expected<void> restore(const Snapshot& snapshot, const Loop& loop);
+
+/// When a loop writes its snapshot: after every `every` units (epochs, rounds, iterations), or
+/// with every == 0 once `seconds` of wall time have passed since the last one. Skipped after the
+/// last unit, where the run's final checkpoints take over.
+class Schedule {
+ public:
+  /// A schedule; every > 0 counts units, every == 0 uses wall time.
+  Schedule(int every, double seconds);
+  /// True when the snapshot after unit `next` (1-based count of completed units) of `total` is due.
+  bool due(int next, int total);
+
+ private:
+  int every_;
+  double seconds_;
+  std::chrono::steady_clock::time_point last_;
+};
+
+}  // namespace mimic::learners::resume
