@@ -26,6 +26,8 @@ int run(int argc, char** argv) {
   app.add_option("--sampler", d.sampler, "diffusion: evaluation sampler ddpm | ddim");
   app.add_option("--sampling-steps", d.sampling_steps, "diffusion: DDIM steps");
   if (auto code = mimic_cli::parse_args(app, argc, argv)) return *code;
+  f.command.assign(argv + 1, argv + argc);
+  f.command.insert(f.command.begin(), "main");
   if (f.train == "diffusion") {
     if (f.help_config) return std::printf("config keys of algo diffusion:\n%s", mimic::learners::diffusion::diffusion_config_keys().c_str()), 0;
     d.env = f.env;

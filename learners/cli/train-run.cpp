@@ -25,7 +25,9 @@ import mimic.learners.common;
 import mimic.learners.bc;
 import mimic.learners.dagger;
 import mimic.learners.reinforce;
+import mimic.learners.resume;
 import mimic.learners.cli;
+import mimic.optim;
 
 namespace mimic_cli {
 namespace {
@@ -169,6 +171,20 @@ struct Monitor {
 
 int fail(const core::Error& e) { return cli::report(e); }
 
+// --resume (extras): the command line without --resume, as the snapshot records it and compares it.
+std::vector<std::string> resumable_command(const std::vector<std::string>& command) {
+  std::vector<std::string> out;
+  for (std::size_t i = 0; i < command.size(); ++i) {
+    if (command[i] == "--resume") {
+      ++i;
+      continue;
+    }
+    if (command[i].rfind("--resume=", 0) == 0) continue;
+    out.push_back(command[i]);
+  }
+  return out;
+}
+
 int run_plan(const L::RunPlan& plan, const TrainFlags& f) {
   auto config_or = build_config(plan, f);
   if (!config_or) return fail(config_or.error());
@@ -230,9 +246,22 @@ int run_plan(const L::RunPlan& plan, const TrainFlags& f) {
   core::Rng init_rng(stream(seed, kInit));
   policy.init(init_rng);
 
+  // --resume: the snapshot is read (and checked against this command) before anything is written.
+  namespace R = mimic::learners::resume;
+  std::optional<R::Snapshot> snap;
+  if (!f.resume.empty()) {
+    auto s = R::load(f.resume + "/" + R::kFileName);
+    if (!s) return fail(s.error().with_context("--resume " + f.resume));
+    if (s->progress.command != resumable_command(f.command)) {
+      return fail(make_error(ErrorCode::invalid_argument, "--resume " + f.resume + ": this run was started with other flags; "
+                                                          "pass --resume alone to continue it as it was started"));
+    }
+    snap = std::move(*s);
+  }
+
   // All input is valid: from here on the run folder exists.
   RunDir run;
-  run.dir = f.out.empty() ? "runs/" + plan.run_name : f.out;
+  run.dir = !f.resume.empty() ? f.resume : f.out.empty() ? "runs/" + plan.run_name : f.out;
   std::error_code ec;
   std::filesystem::create_directories(run.dir, ec);
   if (ec) return fail(make_error(ErrorCode::io, "cannot create run folder: " + ec.message()).with_context(run.dir));
@@ -256,6 +285,29 @@ int run_plan(const L::RunPlan& plan, const TrainFlags& f) {
                            stream(seed, kPeriodicEnv), stream(seed, kPeriodicPolicy)};
   Monitor mon{env, policy, run, periodic, static_cast<int>(c.integer("eval_every")), -1.0, false, policy.params(), -1};
   core::Rng order(stream(seed, kOrder));
+  // --resume: snapshots after every unit (epoch, round, iteration) the schedule picks; a restored
+  // run continues at snapshot.next with the monitor's and the run folder's state of that moment.
+  R::Schedule schedule(f.resume_every, 10.0);
+  R::Loop loop;
+  loop.policy = &policy;
+  loop.order = &order;
+  auto restore = [&](int& start) -> core::Expected<void> {
+    if (!snap) return {};
+    if (auto ok = R::restore(*snap, loop); !ok) return ok.error().with_context("--resume " + f.resume);
+    start = snap->progress.next;
+    mon.best = snap->progress.best;
+    mon.saved_best = snap->progress.saved_best;
+    mon.last_good_epoch = snap->progress.last_good_epoch;
+    mon.last_good.copy_values_from(policy.params());
+    run.metrics = snap->progress.metrics_csv;
+    std::fprintf(stderr, "resuming %s after %d of its epochs/rounds/iterations\n", run.dir.c_str(), start);
+    return {};
+  };
+  auto snapshot = [&](int next, int total) -> core::Expected<void> {
+    if (!schedule.due(next, total)) return {};
+    R::Progress p{next, mon.best, mon.saved_best, mon.last_good_epoch, run.metrics, resumable_command(f.command)};
+    return R::save(run.path(R::kFileName), loop, p);
+  };
   const auto t0 = std::chrono::steady_clock::now();
   core::Expected<void> trained;
   if (plan.algo == "bc") {
@@ -263,10 +315,16 @@ int run_plan(const L::RunPlan& plan, const TrainFlags& f) {
                        static_cast<int>(c.integer("batch_size")), c.real("lr"), static_cast<int>(c.integer("log_every")),
                        c.real("log_divisor")};
     const int total = o.num_iters > 0 ? 0 : o.num_epochs;
-    auto r = L::bc::train_bc(policy, demos, o, order, stdout, [&](int epoch, std::int64_t step, double loss) {
+    L::Trainer trainer(policy, mimic::optim::adam(o.lr));
+    loop.trainer = &trainer;
+    if (auto ok = restore(o.start_epoch); !ok) return fail(ok.error());
+    const int units = o.num_iters > 0 ? static_cast<int>((o.num_iters + std::max(1, o.log_every) - 1) / std::max(1, o.log_every))
+                                      : o.num_epochs;
+    auto r = L::bc::train_bc(policy, demos, o, order, stdout, [&](int epoch, std::int64_t step, double loss) -> core::Expected<void> {
       if (total >= 10 && (epoch + 1) % (total / 10) == 0) std::fprintf(stderr, "bc: epoch %d/%d\n", epoch + 1, total);
-      return mon.after(epoch, step, loss, "epoch");
-    });
+      if (auto ok = mon.after(epoch, step, loss, "epoch"); !ok) return ok;
+      return snapshot(epoch + 1, units);
+    }, &trainer);
     if (!r) trained = r.error();
   } else if (plan.algo == "dagger") {
     L::dagger::DaggerOptions o;
@@ -285,12 +343,17 @@ int run_plan(const L::RunPlan& plan, const TrainFlags& f) {
     o.log_every = static_cast<int>(c.integer("log_every"));
     o.fresh_labels = c.text("relabel") == "state";
     o.seed = stream(seed, kLoop);
+    L::Trainer trainer(policy, mimic::optim::adam(o.lr));
+    loop.trainer = &trainer;
+    loop.data = &demos;
+    if (auto ok = restore(o.start_round); !ok) return fail(ok.error());
     auto r = L::dagger::train_dagger(policy, demos, env, *expert, o, order, stdout,
-                                     [&](int round, std::int64_t step, double loss, double) {
+                                     [&](int round, std::int64_t step, double loss, double) -> core::Expected<void> {
                                        std::fprintf(stderr, "dagger: round %d/%d, %d samples\n", round + 1,
                                                     o.num_dagger_iters, demos.size());
-                                       return mon.after(round, step, loss, "round");
-                                     });
+                                       if (auto ok = mon.after(round, step, loss, "round"); !ok) return ok;
+                                       return snapshot(round + 1, o.num_dagger_iters);
+                                     }, &trainer);
     if (!r) trained = r.error();
   } else {
     pol::PolicySpec bs = make_spec(c, pol::PolicyKind::mlp, spec, nullptr);
@@ -312,8 +375,17 @@ int run_plan(const L::RunPlan& plan, const TrainFlags& f) {
     o.baseline_batch_size = static_cast<int>(c.integer("baseline_batch_size"));
     o.log_every = static_cast<int>(c.integer("log_every"));
     o.seed = stream(seed, kLoop);
+    L::Trainer trainer(policy, mimic::optim::adam(o.lr));
+    L::Trainer baseline_trainer(**baseline, mimic::optim::adam(o.baseline_lr));
+    loop.trainer = &trainer;
+    loop.baseline = baseline->get();
+    loop.baseline_trainer = &baseline_trainer;
+    if (auto ok = restore(o.start_iter); !ok) return fail(ok.error());
     auto r = L::reinforce::train_reinforce(policy, **baseline, env, o, order, stdout,
-                                           [&](int it, double, int, double loss) { return mon.after(it, it + 1, loss, "iteration"); });
+                                           [&](int it, double, int, double loss) -> core::Expected<void> {
+                                             if (auto ok = mon.after(it, it + 1, loss, "iteration"); !ok) return ok;
+                                             return snapshot(it + 1, o.num_iters);
+                                           }, &trainer, &baseline_trainer);
     if (!r) trained = r.error();
   }
   std::fflush(stdout);
@@ -348,6 +420,8 @@ int run_plan(const L::RunPlan& plan, const TrainFlags& f) {
   std::fputs(L::episode_lines(result).c_str(), stdout);
   std::fputs(L::summary_lines(result).c_str(), stdout);
   std::fflush(stdout);
+  std::error_code gone;  // the snapshot is stale once the run has finished (--resume then says so)
+  std::filesystem::remove(run.path(R::kFileName), gone);
   std::fprintf(stderr, "run folder: %s (total %.2f s)\n", run.dir.c_str(),
                std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
   return 0;
@@ -355,7 +429,27 @@ int run_plan(const L::RunPlan& plan, const TrainFlags& f) {
 
 }  // namespace
 
+namespace {
+// `mimic train|main --resume runs/NAME` alone: run the snapshot's recorded command with --resume.
+int resume_alone(const TrainFlags& f) {
+  namespace R = mimic::learners::resume;
+  const std::string path = f.resume + "/" + R::kFileName;
+  if (!std::filesystem::exists(path) && std::filesystem::exists(f.resume + "/eval.json")) {
+    return fail(make_error(ErrorCode::invalid_argument, "--resume " + f.resume + ": the run has finished (no " + R::kFileName + ")"));
+  }
+  auto s = R::load(path);
+  if (!s) return fail(s.error().with_context("--resume " + f.resume));
+  std::vector<std::string> args = {"mimic"};
+  args.insert(args.end(), s->progress.command.begin(), s->progress.command.end());
+  args.insert(args.end(), {"--resume", f.resume});
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(a.data());
+  return cli::dispatch(static_cast<int>(argv.size()), argv.data());
+}
+}  // namespace
+
 int run_train_command(const TrainFlags& f) {
+  if (!f.resume.empty() && f.env.empty()) return resume_alone(f);
   if (f.env.empty() || f.policy.empty()) {
     if (!f.help_config) return fail(make_error(ErrorCode::invalid_argument, "mimic train needs --env, --algo and --policy"));
     if (!L::is_one_of(f.algo, L::kAlgos)) {
@@ -371,6 +465,7 @@ int run_train_command(const TrainFlags& f) {
 }
 
 int run_main_command(const TrainFlags& f) {
+  if (!f.resume.empty() && f.env.empty() && f.task.empty()) return resume_alone(f);
   auto plan = L::resolve_main({f.env, f.train, f.policy, f.task, f.preset});
   if (!plan) return fail(plan.error());
   return run_plan(*plan, f);

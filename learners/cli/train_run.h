@@ -26,6 +26,9 @@ struct TrainFlags {
   std::string out;                   // --out runs/NAME ("" = runs/<alias name>)
   bool help_config = false;          // --help-config: list the algo's keys with their defaults
   std::vector<std::string> env_params;  // --env-param KEY=VALUE
+  std::string resume;                // --resume runs/NAME: continue that run from its resume.ckpt
+  int resume_every = 0;              // --resume-every N: snapshot every N epochs/rounds/iterations (0 = every 10 s)
+  std::vector<std::string> command;  // the command line after `mimic` (recorded in the snapshot for --resume)
 };
 
 // Adds the options shared by train and main.
@@ -39,6 +42,11 @@ inline void add_common_train_flags(CLI::App& app, TrainFlags& f) {
   app.add_option("--preset", f.preset, "'handout': the exact 571 DAgger setting (3 x 1000 hidden, 400 epochs/iteration)");
   app.add_option("--env-param", f.env_params, "env-specific option KEY=VALUE (repeatable)");
   app.add_flag("--help-config", f.help_config, "list every config key of the algorithm with its default and exit");
+  app.add_option("--resume", f.resume,
+                 "continue runs/NAME from its last snapshot (runs/NAME/resume.ckpt), bitwise as if never interrupted; "
+                 "alone, or with the run's own flags");
+  app.add_option("--resume-every", f.resume_every,
+                 "write runs/NAME/resume.ckpt every N epochs / DAgger rounds / REINFORCE iterations (default 0: every 10 s)");
 }
 
 // `mimic train`: resolves --env/--algo/--policy and runs. Returns the exit status.
