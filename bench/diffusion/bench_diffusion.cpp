@@ -61,6 +61,32 @@ void unet_forward(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations() * batch);
 }
 
+// Beyond the list: the same calls with bfloat16 weights (UnetInfer's bf16 path).
+void bf16_unet_forward(benchmark::State& state) {
+  const int batch = static_cast<int>(state.range(0));
+  Fixture f(batch);
+  policies::UnetInfer net(f.policy.net().layout());
+  net.prepare(f.policy.params().values().data(), true);
+  net.reserve(batch, kTp);
+  const std::vector<std::int32_t> t = {50};
+  for (auto _ : state) {
+    net.forward(f.x.data(), t, f.cond.data(), batch, f.out.data());
+    benchmark::DoNotOptimize(f.out.data());
+  }
+  state.SetItemsProcessed(state.iterations() * batch);
+}
+
+void bf16_ddpm_chunk(benchmark::State& state) {
+  const int batch = static_cast<int>(state.range(0));
+  Fixture f(batch);
+  f.policy.set_bf16(true);
+  for (auto _ : state) {
+    f.policy.sample_chunks(f.cond, batch, f.out, f.rngs);
+    benchmark::DoNotOptimize(f.out.data());
+  }
+  state.SetItemsProcessed(state.iterations() * batch);
+}
+
 void ddpm_chunk(benchmark::State& state) {
   const int batch = static_cast<int>(state.range(0));
   Fixture f(batch);
@@ -113,4 +139,6 @@ BENCHMARK(unet_forward)->Arg(1)->Arg(64)->Unit(benchmark::kMillisecond);
 BENCHMARK(ddpm_chunk)->Arg(1)->Arg(64)->Unit(benchmark::kMillisecond);
 BENCHMARK(ddim_chunk)->Args({10, 1})->Args({10, 64})->Unit(benchmark::kMillisecond);
 BENCHMARK(diffusion_train_step)->Arg(256)->Unit(benchmark::kMillisecond);
+BENCHMARK(bf16_unet_forward)->Arg(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(bf16_ddpm_chunk)->Arg(1)->Unit(benchmark::kMillisecond);
 BENCHMARK_MAIN();

@@ -35,6 +35,7 @@ constexpr Key kKeys[] = {
     {"periodic_eval_episodes", "episodes of each periodic evaluation"},
     {"expert_mode", "expert mode, e.g. two-route on pointmaze-course"},
     {"ema", "1 = evaluate and save the EMA weights"},
+    {"bf16", "1 = evaluate with bfloat16 weights (half the weight bytes per denoising step)"},
 };
 
 // Per-env defaults sized for ≤ 15 minutes on one core (training plus a 100-episode evaluation).
@@ -64,6 +65,7 @@ core::Expected<void> apply_set(RunOptions& o, const std::string& kv) {
     else if (k == "periodic_eval_episodes") o.periodic_eval_episodes = std::stoi(v);
     else if (k == "expert_mode") o.expert_mode = v;
     else if (k == "ema") o.recipe.ema = std::stoi(v) != 0;
+    else if (k == "bf16") o.bf16 = std::stoi(v) != 0;
     else {
       std::string valid;
       for (const auto& key : kKeys) valid += (valid.empty() ? "" : ", ") + std::string(key.name);

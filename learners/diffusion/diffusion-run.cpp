@@ -190,6 +190,7 @@ core::Expected<RunResult> run(const RunOptions& o, std::ostream& out, std::ostre
       eval_policy.params().copy_values_from(policy.params());
     }
     eval_policy.set_sampler(o.sampler, o.sampling_steps);
+    eval_policy.set_bf16(o.bf16);
   };
   const auto t0 = std::chrono::steady_clock::now();
   const std::int64_t per_epoch = std::max<std::int64_t>(trainer.steps_per_epoch(chunks), 1);

@@ -29,6 +29,7 @@ struct RunOptions {
   std::uint64_t seed = 0;
   std::string out_dir;              // runs/NAME; empty = nothing written
   bool print_tests = true;          // the course's per-episode "test k, success …, reward …" lines
+  bool bf16 = false;                // evaluate with bfloat16 weights (UnetInfer's bf16 path)
 };
 
 /// Per-episode outcome of an evaluation.

@@ -38,7 +38,7 @@ Recipe course_recipe() {
   r.warmup_fraction = 0.1;
   r.batch_size = 128;
   r.drop_last = false;
-  r.epochs = 8;  // ≈ 2,500 steps on 200 course demonstrations: within 15 minutes on one core
+  r.epochs = 6;  // ≈ 1,900 steps on 200 course demonstrations: within 15 minutes on one core
   r.ema = false;
   return r;
 }

@@ -149,7 +149,7 @@ void DiffusionPolicy::sample_chunks(std::span<const float> cond, int n, std::spa
               "DiffusionPolicy::sample_chunks: buffer sizes do not match n");
   reserve(n);
   if (dirty_) {
-    infer_.prepare(net_.params().values().data());
+    infer_.prepare(net_.params().values().data(), bf16_);
     dirty_ = false;
   }
   infer_.reserve(n, spec_.pred_horizon);

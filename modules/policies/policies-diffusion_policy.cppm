@@ -101,6 +101,11 @@ class DiffusionPolicy {
   /// Chooses the sampler used by sample_chunks and act: DDPM over all T steps, or DDIM with
   /// `steps` leading steps.
   void set_sampler(SamplerKind kind, int steps = 10);
+  /// Samples with bfloat16 weights (UnetInfer::prepare's bf16 path) when `on`; float32 otherwise.
+  void set_bf16(bool on) {
+    bf16_ = on;
+    dirty_ = true;
+  }
   /// The current sampler plan.
   [[nodiscard]] const SamplerPlan& plan() const { return plan_; }
 
@@ -143,6 +148,7 @@ class DiffusionPolicy {
   SamplerPlan plan_;
   UnetInfer infer_;
   bool dirty_ = true;  // weights changed since the last pack
+  bool bf16_ = false;
   int cap_ = 0;
   std::vector<float> x_, eps_, z_;         // (cap x T_p x A)
   std::vector<std::int32_t> tbuf_;         // (1)

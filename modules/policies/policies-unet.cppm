@@ -127,8 +127,10 @@ class UnetInfer {
  public:
   /// An inference pass for `layout` (copied); nothing packed yet.
   explicit UnetInfer(const UnetLayout& layout);
-  /// Packs the weights of `params` (the slab); call again whenever they change.
-  void prepare(const float* params);
+  /// Packs the weights of `params` (the slab); call again whenever they change. With `bf16` the
+  /// packed weights are rounded to bfloat16 (half the bytes streamed per forward; activations,
+  /// biases, GroupNorm and accumulation stay float32).
+  void prepare(const float* params, bool bf16 = false);
   /// Sizes the buffers for `batch` samples of `horizon` steps (allocates only when growing).
   void reserve(int batch, int horizon);
   /// out (B, H, A) = ε_θ(x, t, cond) with the weights last given to prepare().
@@ -197,5 +199,10 @@ std::size_t packed_size(int k, int n);
 void pack_b(float* dst, const float* src, int k, int n, std::ptrdiff_t rs, std::ptrdiff_t cs);
 void gemm_rows(int m, int n, int k, const float* const* a, const float* bp, const float* bias, float* const* c,
                bool accumulate);
+// The same with bf16 panels (weights rounded to bfloat16, widened to float32 in the kernel).
+void gemm_rows(int m, int n, int k, const float* const* a, const std::uint16_t* bp, const float* bias,
+               float* const* c, bool accumulate);
+// Rounds float32 to bfloat16 (nearest even).
+void to_bf16(std::uint16_t* dst, const float* src, std::size_t n);
 
 }  // namespace mimic::policies::unet_ops

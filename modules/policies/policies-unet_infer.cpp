@@ -35,6 +35,8 @@ struct UnetInfer::Impl {
   UnetLayout lay;
   const float* w = nullptr;  // the raw slab (biases, GroupNorm affine)
   std::vector<float> pack;
+  std::vector<std::uint16_t> pack16;  // bf16 copy of pack (when prepared with bf16)
+  bool bf16 = false;
   Packed emb1, emb2, fconv, fout;
   std::vector<Res> down, mid, up;
   std::vector<Packed> ds;
@@ -198,7 +200,10 @@ struct UnetInfer::Impl {
         arows[r] = in + (static_cast<std::size_t>(b) * in_rows + in_start + t * in_step) * lda;
         crows[r] = out + (static_cast<std::size_t>(b) * out_rows + out_start + t * out_step) * ldc;
       }
-    ops::gemm_rows(static_cast<int>(r), q.n, q.k, arows.data(), pack.data() + q.off, bias, crows.data(), acc);
+    if (bf16)
+      ops::gemm_rows(static_cast<int>(r), q.n, q.k, arows.data(), pack16.data() + q.off, bias, crows.data(), acc);
+    else
+      ops::gemm_rows(static_cast<int>(r), q.n, q.k, arows.data(), pack.data() + q.off, bias, crows.data(), acc);
   }
 
   // GroupNorm (+ Mish) in place on each sample's interior rows of a padded buffer.
@@ -244,8 +249,13 @@ UnetInfer::~UnetInfer() = default;
 UnetInfer::UnetInfer(UnetInfer&&) noexcept = default;
 UnetInfer& UnetInfer::operator=(UnetInfer&&) noexcept = default;
 
-void UnetInfer::prepare(const float* params) {
+void UnetInfer::prepare(const float* params, bool bf16) {
   impl_->pack_all(params);
+  impl_->bf16 = bf16;
+  if (bf16) {
+    impl_->pack16.resize(impl_->pack.size());
+    ops::to_bf16(impl_->pack16.data(), impl_->pack.data(), impl_->pack.size());
+  }
 }
 
 void UnetInfer::reserve(int batch, int horizon) {

@@ -1,7 +1,9 @@
 module;
 #include <algorithm>
 #include <cstddef>
+#include <cstdint>
 #include <cstring>
+#include <immintrin.h>
 module mimic.policies;
 
 // The inference GEMM micro-kernel: a tile of up to 8 rows × 32 columns held in 16 vector
@@ -20,8 +22,23 @@ inline V16 load16(const float* p) {
   return v;
 }
 
-template <int MR>
-void tile(int k, const float* const* a, const float* bp, const float* bias, float* const* c, int ncols,
+// 32 packed weights of row p as two float vectors: float32 panels load directly; bf16 panels are
+// widened (a bf16 is the upper half of a float32, so widening is a 16-bit shift).
+inline void load_row(const float* bp, int p, V16& w0, V16& w1) {
+  w0 = load16(bp + static_cast<std::ptrdiff_t>(p) * kPanel);
+  w1 = load16(bp + static_cast<std::ptrdiff_t>(p) * kPanel + 16);
+}
+inline void load_row(const std::uint16_t* bp, int p, V16& w0, V16& w1) {
+  const std::uint16_t* q = bp + static_cast<std::ptrdiff_t>(p) * kPanel;
+  const __m512i lo = _mm512_slli_epi32(_mm512_cvtepu16_epi32(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(q))), 16);
+  const __m512i hi =
+      _mm512_slli_epi32(_mm512_cvtepu16_epi32(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(q + 16))), 16);
+  w0 = reinterpret_cast<V16>(_mm512_castsi512_ps(lo));
+  w1 = reinterpret_cast<V16>(_mm512_castsi512_ps(hi));
+}
+
+template <int MR, class W>
+void tile(int k, const float* const* a, const W* bp, const float* bias, float* const* c, int ncols,
           bool accumulate) {
   V16 c0[MR], c1[MR];
   const float* ap[MR];
@@ -32,8 +49,8 @@ void tile(int k, const float* const* a, const float* bp, const float* bias, floa
     ap[r] = a[r];
   }
   for (int p = 0; p < k; ++p) {
-    const V16 w0 = load16(bp + static_cast<std::ptrdiff_t>(p) * kPanel);
-    const V16 w1 = load16(bp + static_cast<std::ptrdiff_t>(p) * kPanel + 16);
+    V16 w0, w1;
+    load_row(bp, p, w0, w1);
 #pragma unroll
     for (int r = 0; r < MR; ++r) {
       const float av = ap[r][p];
@@ -80,13 +97,16 @@ void pack_b(float* dst, const float* src, int k, int n, std::ptrdiff_t rs, std::
       }
 }
 
-void gemm_rows(int m, int n, int k, const float* const* a, const float* bp, const float* bias, float* const* c,
-               bool accumulate) {
+namespace {
+
+template <class W>
+void gemm_rows_impl(int m, int n, int k, const float* const* a, const W* bp, const float* bias, float* const* c,
+                    bool accumulate) {
   const int panels = (n + kPanel - 1) / kPanel;
   float* cp[8];
   for (int pn = 0; pn < panels; ++pn) {
     const int c0 = pn * kPanel, nc = std::min(kPanel, n - c0);
-    const float* panel = bp + static_cast<std::size_t>(pn) * k * kPanel;
+    const W* panel = bp + static_cast<std::size_t>(pn) * k * kPanel;
     const float* pb = bias ? bias + c0 : nullptr;
     // A bias shorter than a full panel cannot be read 32-wide.
     float bias_pad[kPanel];
@@ -110,6 +130,28 @@ void gemm_rows(int m, int n, int k, const float* const* a, const float* bp, cons
         default: tile<1>(k, ar, panel, pb, cp, nc, accumulate); break;
       }
     }
+  }
+}
+
+}  // namespace
+
+void gemm_rows(int m, int n, int k, const float* const* a, const float* bp, const float* bias, float* const* c,
+               bool accumulate) {
+  gemm_rows_impl(m, n, k, a, bp, bias, c, accumulate);
+}
+
+void gemm_rows(int m, int n, int k, const float* const* a, const std::uint16_t* bp, const float* bias,
+               float* const* c, bool accumulate) {
+  gemm_rows_impl(m, n, k, a, bp, bias, c, accumulate);
+}
+
+void to_bf16(std::uint16_t* dst, const float* src, std::size_t n) {
+  for (std::size_t i = 0; i < n; ++i) {
+    // Round to nearest even on the dropped 16 bits (finite weights only).
+    std::uint32_t u;
+    std::memcpy(&u, src + i, 4);
+    u += 0x7FFFu + ((u >> 16) & 1u);
+    dst[i] = static_cast<std::uint16_t>(u >> 16);
   }
 }
 

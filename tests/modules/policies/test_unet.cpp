@@ -322,3 +322,32 @@ TEST(Unet, InferencePassMatchesTheTrainingGraph) {
     }
   }
 }
+
+TEST(Unet, Bf16WeightsStayCloseToFloat32) {
+  // The ManiSkill-size network with PyTorch-initialised weights: bf16 weights (8 significant bits)
+  // must keep the noise prediction within 1 % RMS of the float32 one.
+  ConditionalUnet1D net(config(2, 22, 64, {64, 128, 256}));
+  core::Rng rng(31);
+  net.init(rng);
+  const int B = 8, H = 16;
+  std::vector<float> x(static_cast<std::size_t>(B) * H * 2), g(static_cast<std::size_t>(B) * 22);
+  rng.fill_normal(x);
+  rng.fill_normal(g);
+  const std::vector<std::int32_t> t = {0, 10, 30, 50, 70, 90, 99, 5};
+  std::vector<float> f32(x.size()), b16(x.size());
+  policies::UnetInfer a(net.layout()), b(net.layout());
+  a.prepare(net.params().values().data());
+  b.prepare(net.params().values().data(), true);
+  a.reserve(B, H);
+  b.reserve(B, H);
+  a.forward(x.data(), t, g.data(), B, f32.data());
+  b.forward(x.data(), t, g.data(), B, b16.data());
+  double num = 0, den = 0;
+  for (std::size_t i = 0; i < f32.size(); ++i) {
+    num += (f32[i] - b16[i]) * (f32[i] - b16[i]);
+    den += f32[i] * f32[i];
+  }
+  const double rel = std::sqrt(num / den);
+  EXPECT_LT(rel, 1e-2);
+  EXPECT_GT(rel, 0.0);  // the bf16 path really ran
+}
