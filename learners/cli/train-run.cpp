@@ -171,20 +171,6 @@ struct Monitor {
 
 int fail(const core::Error& e) { return cli::report(e); }
 
-// --resume (extras): the command line without --resume, as the snapshot records it and compares it.
-std::vector<std::string> resumable_command(const std::vector<std::string>& command) {
-  std::vector<std::string> out;
-  for (std::size_t i = 0; i < command.size(); ++i) {
-    if (command[i] == "--resume") {
-      ++i;
-      continue;
-    }
-    if (command[i].rfind("--resume=", 0) == 0) continue;
-    out.push_back(command[i]);
-  }
-  return out;
-}
-
 int run_plan(const L::RunPlan& plan, const TrainFlags& f) {
   auto config_or = build_config(plan, f);
   if (!config_or) return fail(config_or.error());
@@ -427,25 +413,6 @@ int run_plan(const L::RunPlan& plan, const TrainFlags& f) {
   return 0;
 }
 
-}  // namespace
-
-namespace {
-// `mimic train|main --resume runs/NAME` alone: run the snapshot's recorded command with --resume.
-int resume_alone(const TrainFlags& f) {
-  namespace R = mimic::learners::resume;
-  const std::string path = f.resume + "/" + R::kFileName;
-  if (!std::filesystem::exists(path) && std::filesystem::exists(f.resume + "/eval.json")) {
-    return fail(make_error(ErrorCode::invalid_argument, "--resume " + f.resume + ": the run has finished (no " + R::kFileName + ")"));
-  }
-  auto s = R::load(path);
-  if (!s) return fail(s.error().with_context("--resume " + f.resume));
-  std::vector<std::string> args = {"mimic"};
-  args.insert(args.end(), s->progress.command.begin(), s->progress.command.end());
-  args.insert(args.end(), {"--resume", f.resume});
-  std::vector<char*> argv;
-  for (auto& a : args) argv.push_back(a.data());
-  return cli::dispatch(static_cast<int>(argv.size()), argv.data());
-}
 }  // namespace
 
 int run_train_command(const TrainFlags& f) {

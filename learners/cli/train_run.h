@@ -54,4 +54,9 @@ int run_train_command(const TrainFlags& flags);
 // `mimic main`: resolves the handout aliases (--env/--train/--policy or --task) and runs.
 int run_main_command(const TrainFlags& flags);
 
+// --resume (train-resume.cpp): the command line without its --resume flag, as a snapshot records it.
+std::vector<std::string> resumable_command(const std::vector<std::string>& command);
+// `mimic train|main --resume runs/NAME` alone: reruns the snapshot's recorded command with --resume.
+int resume_alone(const TrainFlags& flags);
+
 }  // namespace mimic_cli

@@ -44,12 +44,12 @@ TEST(CliSweep, CellsAreBitwiseTheRunsAloneAndRerunsReuseThem) {
   ASSERT_EQ(r.status, 0) << r.err;
   const auto cell = out / "cells" / "num_epochs=3" / "seed-1";
   ASSERT_TRUE(fs::exists(cell / "final.ckpt"));
-  EXPECT_EQ(extras::slurp(cell / "final.ckpt"), extras::slurp(alone / "final.ckpt"));
+  EXPECT_TRUE(extras::slurp(cell / "final.ckpt") == extras::slurp(alone / "final.ckpt")) << "final.ckpt differs";
   EXPECT_EQ(extras::slurp(cell / "metrics.csv"), extras::slurp(alone / "metrics.csv"));
   EXPECT_EQ(extras::slurp(cell / "eval.json"), extras::slurp(alone / "eval.json"));
   EXPECT_EQ(extras::slurp(cell / "stdout.txt"), r.out);  // the handout lines, unchanged
   // A different seed is a different run (the comparison above can fail).
-  EXPECT_NE(extras::slurp(out / "cells" / "num_epochs=3" / "seed-0" / "final.ckpt"), extras::slurp(alone / "final.ckpt"));
+  EXPECT_FALSE(extras::slurp(out / "cells" / "num_epochs=3" / "seed-0" / "final.ckpt") == extras::slurp(alone / "final.ckpt"));
 
   // The same command again reuses all four cells and rewrites the same CSV rows.
   r = run_mimic::run(sweep_args(out));
