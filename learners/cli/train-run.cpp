@@ -26,6 +26,7 @@ import mimic.learners.bc;
 import mimic.learners.dagger;
 import mimic.learners.reinforce;
 import mimic.learners.resume;
+import mimic.learners.plot;
 import mimic.learners.cli;
 import mimic.optim;
 
@@ -403,6 +404,11 @@ int run_plan(const L::RunPlan& plan, const TrainFlags& f) {
   run.metric(mon.last_good_epoch < 0 ? 0 : -1, -1, std::nan(""), result);
   if (auto ok = run.flush_metrics(); !ok) return fail(ok.error());
   if (auto ok = cli::write_text_atomic(run.path("eval.json"), L::eval_json(result, seed)); !ok) return fail(ok.error());
+  // loss.png and success.png from the files just written (extras: mimic.learners.plot); a plot that
+  // cannot be drawn is reported but does not fail a finished run.
+  if (auto ok = mimic::learners::plot::write_run_plots(run.dir); !ok) {
+    std::fprintf(stderr, "warning: %s\n", ok.error().describe().c_str());
+  }
   std::fputs(L::episode_lines(result).c_str(), stdout);
   std::fputs(L::summary_lines(result).c_str(), stdout);
   std::fflush(stdout);

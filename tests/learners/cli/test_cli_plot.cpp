@@ -13,6 +13,12 @@ namespace {
 bool is_png(const fs::path& p) { return extras::slurp(p).rfind("\x89PNG\r\n\x1a\n", 0) == 0; }
 }  // namespace
 
+TEST(CliPlot, EveryTrainingRunWritesItsPlots) {
+  const auto run = extras::tiny_run("gaussian", "plot-own", 4);
+  EXPECT_TRUE(is_png(run / "loss.png"));
+  EXPECT_TRUE(is_png(run / "success.png"));
+}
+
 TEST(CliPlot, RedrawsARunAndOverlaysSeveral) {
   const auto a = extras::tiny_run("gaussian", "plot-a", 4);
   const auto b = extras::tiny_run("mlp", "plot-b", 4);
