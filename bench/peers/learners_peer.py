@@ -1,0 +1,338 @@
+#!/usr/bin/python3
+"""PyTorch peer for the learner loops: the 579 Gaussian BC on Reacher-v4 and the 571 REINFORCE on
+InvertedPendulum-v4, written the way the course code runs them (PyTorch, one thread; the envs in
+NumPy/Python floats from the closed forms of ENVS.md §2.2 and §3.2, RK4 with 2 substeps), timed in
+this process, next to `mimic main` on the same core in the same invocation. Prints one ratio table.
+
+  loop           what both sides do, end to end
+  bc_gaussian    5 expert demonstrations x 50 steps (the course's tanh-MLP expert from
+                 tests/testdata/course/reacher_expert_policy.npz), mlp(11,128,4,2), 500 epochs x 7
+                 batches of 32, Adam 1e-4, then 100 stochastic evaluation episodes x 50 steps
+  reinforce      --pg-iters iterations (default 100) x 100 trajectories of <= 200 steps, policy
+                 mlp(4,64,2,2) + baseline mlp(4,64,1,2), Adam 1e-3, baseline 5 epochs of N//64
+                 batches, one policy step; then 100 stochastic evaluation episodes x 200 steps
+
+The PyTorch side acts one observation at a time, like the reference code's rollout loops; mimic
+runs its episodes batched. Run with bench/peers/run_learners_peer.sh (Debian python3-torch,
+taskset -c 0, one thread). Usage: learners_peer.py --mimic build/mimic [--pg-iters N] [--only bc|pg]
+"""
+import argparse
+import math
+import os
+import re
+import subprocess
+import sys
+import tempfile
+import time
+
+import numpy as np
+import torch
+from torch import nn
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+TESTDATA = os.path.join(HERE, "..", "..", "tests", "testdata")
+
+# ---------------------------------------------------------------- envs (ENVS.md closed forms)
+
+
+class ReacherV4:
+    """Reacher-v4 (exact capsule inertia): RK4, h = 0.01, 2 substeps; pre-step reward; 50 steps."""
+
+    def __init__(self, rng):
+        self.rng = rng
+
+    def reset(self):
+        r = self.rng
+        q = r.uniform(-0.1, 0.1, 4)
+        while True:
+            goal = r.uniform(-0.2, 0.2, 2)
+            if np.linalg.norm(goal) < 0.2:
+                break
+        qd = r.uniform(-0.005, 0.005, 4)
+        self.q0, self.q1, self.tx, self.ty = float(q[0]), float(q[1]), float(goal[0]), float(goal[1])
+        self.v0, self.v1 = float(qd[0]), float(qd[1])
+        self.tip = self._fk(self.q0, self.q1)
+        return self._obs()
+
+    @staticmethod
+    def _fk(q0, q1):
+        return (0.1 * math.cos(q0) + 0.11 * math.cos(q0 + q1), 0.1 * math.sin(q0) + 0.11 * math.sin(q0 + q1))
+
+    @staticmethod
+    def _acc(q1, v0, v1, u0, u1):
+        c, s = math.cos(q1), math.sin(q1)
+        m00 = 1.0007051618870249 + 0.00044820055191214386 * c
+        m01 = 0.00017903936532808232 + 0.00022410027595607193 * c
+        m11 = 1.000179039365328
+        h = 0.00022410027595607193 * s
+        t0 = 200.0 * u0 - v0 + h * (2 * v0 * v1 + v1 * v1)
+        t1 = 200.0 * u1 - v1 - h * v0 * v0
+        det = m00 * m11 - m01 * m01
+        return (m11 * t0 - m01 * t1) / det, (m00 * t1 - m01 * t0) / det
+
+    def _obs(self):
+        return np.array([math.cos(self.q0), math.cos(self.q1), math.sin(self.q0), math.sin(self.q1), self.tx, self.ty,
+                         self.v0, self.v1, self.tip[0] - self.tx, self.tip[1] - self.ty, 0.0])
+
+    def distance(self):
+        return math.hypot(self.tip[0] - self.tx, self.tip[1] - self.ty)
+
+    def step(self, a):
+        a0, a1 = float(a[0]), float(a[1])
+        reward = -self.distance() - (a0 * a0 + a1 * a1)
+        u0, u1 = min(1.0, max(-1.0, a0)), min(1.0, max(-1.0, a1))
+        q0, q1, v0, v1, h = self.q0, self.q1, self.v0, self.v1, 0.01
+        for _ in range(2):
+            k1a = self._acc(q1, v0, v1, u0, u1)
+            p0, p1, w0, w1 = q0 + 0.5 * h * v0, q1 + 0.5 * h * v1, v0 + 0.5 * h * k1a[0], v1 + 0.5 * h * k1a[1]
+            k2a = self._acc(p1, w0, w1, u0, u1)
+            r0, r1, x0, x1 = q0 + 0.5 * h * w0, q1 + 0.5 * h * w1, v0 + 0.5 * h * k2a[0], v1 + 0.5 * h * k2a[1]
+            k3a = self._acc(r1, x0, x1, u0, u1)
+            s0, s1, y0, y1 = q0 + h * x0, q1 + h * x1, v0 + h * k3a[0], v1 + h * k3a[1]
+            k4a = self._acc(s1, y0, y1, u0, u1)
+            stage4 = (s0, s1)  # MuJoCo's kinematics after RK4 belong to the last stage (ENVS.md §1.2)
+            q0, q1 = q0 + h / 6 * (v0 + 2 * w0 + 2 * x0 + y0), q1 + h / 6 * (v1 + 2 * w1 + 2 * x1 + y1)
+            v0 = v0 + h / 6 * (k1a[0] + 2 * k2a[0] + 2 * k3a[0] + k4a[0])
+            v1 = v1 + h / 6 * (k1a[1] + 2 * k2a[1] + 2 * k3a[1] + k4a[1])
+        self.q0, self.q1, self.v0, self.v1 = q0, q1, v0, v1
+        self.tip = self._fk(*stage4)
+        return self._obs(), reward
+
+
+class InvertedPendulumV4:
+    """InvertedPendulum-v4: RK4, h = 0.02, 2 substeps; reward 1 per step; |theta| > 0.2 terminates."""
+
+    def __init__(self, rng):
+        self.rng = rng
+
+    def reset(self):
+        s = self.rng.uniform(-0.01, 0.01, 4)
+        self.s = [float(v) for v in s]
+        return np.array(self.s)
+
+    @staticmethod
+    def _acc(th, xd, thd, u):
+        c, s = math.cos(th), math.sin(th)
+        m00, m11 = 15.490567153329286, 0.64042426924369633
+        m01 = 1.5055774924089917 * c - 0.0025092958206816532 * s
+        tx = 100.0 * u - xd + (1.5055774924089917 * s + 0.0025092958206816532 * c) * thd * thd
+        tt = -thd + 14.769715200532211 * s + 0.024616192000887018 * c
+        det = m00 * m11 - m01 * m01
+        return (m11 * tx - m01 * tt) / det, (m00 * tt - m01 * tx) / det
+
+    def step(self, a):
+        u = min(3.0, max(-3.0, float(a[0])))
+        x, th, xd, thd = self.s
+        h = 0.02
+
+        def f(th_, xd_, thd_):  # d/dt of (x, theta, x', theta')
+            ax, at = self._acc(th_, xd_, thd_, u)
+            return xd_, thd_, ax, at
+
+        for _ in range(2):
+            k1 = f(th, xd, thd)
+            k2 = f(th + 0.5 * h * k1[1], xd + 0.5 * h * k1[2], thd + 0.5 * h * k1[3])
+            k3 = f(th + 0.5 * h * k2[1], xd + 0.5 * h * k2[2], thd + 0.5 * h * k2[3])
+            k4 = f(th + h * k3[1], xd + h * k3[2], thd + h * k3[3])
+            x += h / 6 * (k1[0] + 2 * k2[0] + 2 * k3[0] + k4[0])
+            th += h / 6 * (k1[1] + 2 * k2[1] + 2 * k3[1] + k4[1])
+            xd += h / 6 * (k1[2] + 2 * k2[2] + 2 * k3[2] + k4[2])
+            thd += h / 6 * (k1[3] + 2 * k2[3] + 2 * k3[3] + k4[3])
+        self.s = [x, th, xd, thd]
+        obs = np.array(self.s)
+        done = not np.isfinite(obs).all() or abs(th) > 0.2
+        return obs, 1.0, done
+
+
+# ---------------------------------------------------------------- networks
+
+
+def mlp(i, h, o, depth):
+    layers, d = [], i
+    for _ in range(depth):
+        layers += [nn.Linear(d, h), nn.ReLU()]
+        d = h
+    layers.append(nn.Linear(d, o))
+    return nn.Sequential(*layers)
+
+
+class Gaussian579(nn.Module):
+    def __init__(self, obs, act):
+        super().__init__()
+        self.trunk = mlp(obs, 128, 2 * act, 2)
+
+    def dist(self, s):
+        mu, log_std = self.trunk(s).chunk(2, dim=-1)
+        std = torch.exp(torch.clamp(log_std, -5, 2)) + 1e-8
+        return torch.distributions.Independent(torch.distributions.Normal(mu, std), 1)
+
+
+class RLPolicy(nn.Module):
+    def __init__(self):
+        super().__init__()
+        self.trunk = mlp(4, 64, 2, 2)
+
+    def forward(self, s):
+        mu, log_std = self.trunk(s).chunk(2, dim=-1)
+        return mu, torch.exp(log_std), log_std
+
+
+# ---------------------------------------------------------------- the loops
+
+
+def expert_from_npz():
+    w = np.load(os.path.join(TESTDATA, "course", "reacher_expert_policy.npz"))
+    layers = [(w["fc0_weight"], w["fc0_bias"]), (w["fc1_weight"], w["fc1_bias"]), (w["mean_weight"], w["mean_bias"])]
+
+    def act(o):
+        x = o.astype(np.float32)
+        for k, (W, b) in enumerate(layers):
+            x = W @ x + b
+            x = np.maximum(x, 0) if k < 2 else np.tanh(x)
+        return x
+
+    return act
+
+
+def bc_gaussian(seed):
+    rng = np.random.default_rng(seed)
+    torch.manual_seed(seed)
+    env, expert = ReacherV4(rng), expert_from_npz()
+    S, A = [], []
+    for _ in range(5):
+        o = env.reset()
+        for _ in range(50):
+            a = expert(o)
+            S.append(o)
+            A.append(a)
+            o, _ = env.step(a)
+    S = torch.tensor(np.array(S), dtype=torch.float32)
+    A = torch.tensor(np.array(A), dtype=torch.float32)
+    policy = Gaussian579(11, 2)
+    opt = torch.optim.Adam(policy.parameters(), lr=1e-4)
+    n, bs = S.shape[0], 32
+    for _ in range(500):
+        perm = torch.randperm(n)
+        for b in range(n // bs):
+            idx = perm[b * bs:(b + 1) * bs]
+            loss = -policy.dist(S[idx]).log_prob(A[idx]).mean()
+            opt.zero_grad()
+            loss.backward()
+            opt.step()
+    successes = 0
+    with torch.no_grad():
+        for _ in range(100):
+            o = env.reset()
+            for _ in range(50):
+                a = policy.dist(torch.from_numpy(o).float()[None]).sample()[0].numpy()
+                o, _ = env.step(a)
+            successes += env.distance() < 0.1
+    return successes / 100
+
+
+def rollout_pg(env, policy, T):
+    o = env.reset()
+    obs, acts, rews = [], [], []
+    for _ in range(T):
+        with torch.no_grad():
+            mu, std, _ = policy(torch.from_numpy(o).float()[None])
+            a = torch.normal(mu, std)[0].numpy()
+        obs.append(o)
+        acts.append(a)
+        o, r, done = env.step(a)
+        rews.append(r)
+        if done:
+            break
+    return np.array(obs), np.array(acts), np.array(rews)
+
+
+def reinforce(seed, iters):
+    rng = np.random.default_rng(seed)
+    torch.manual_seed(seed)
+    env = InvertedPendulumV4(rng)
+    policy, baseline = RLPolicy(), mlp(4, 64, 1, 2)
+    popt = torch.optim.Adam(policy.parameters(), lr=1e-3)
+    bopt = torch.optim.Adam(baseline.parameters(), lr=1e-3)
+    for _ in range(iters):
+        paths = [rollout_pg(env, policy, 200) for _ in range(100)]
+        G = []
+        for _, _, r in paths:
+            g, nxt = np.zeros(len(r)), 0.0
+            for t in range(len(r) - 1, -1, -1):
+                nxt = r[t] + 0.99 * nxt
+                g[t] = nxt
+            G.append(g)
+        S = torch.tensor(np.concatenate([p[0] for p in paths]), dtype=torch.float32)
+        A = torch.tensor(np.concatenate([p[1] for p in paths]), dtype=torch.float32)
+        G = np.concatenate(G)
+        G = torch.tensor((G - G.mean()) / (G.std() + 1e-9), dtype=torch.float32)[:, None]
+        n = S.shape[0]
+        for _ in range(5):
+            perm = torch.randperm(n)
+            for b in range(n // 64):
+                idx = perm[b * 64:(b + 1) * 64]
+                loss = ((baseline(S[idx]) - G[idx]) ** 2).mean()
+                bopt.zero_grad()
+                loss.backward()
+                bopt.step()
+        with torch.no_grad():
+            b = baseline(S)
+        mu, std, log_std = policy(S)
+        logp = (-((A - mu) ** 2) / (2 * std ** 2) - 0.5 * math.log(2 * math.pi) - log_std).sum(-1, keepdim=True)
+        loss = -(logp * (G - b)).mean()
+        popt.zero_grad()
+        loss.backward()
+        popt.step()
+    survived = sum(len(rollout_pg(env, policy, 200)[2]) == 200 for _ in range(100))
+    return survived / 100
+
+
+def run_mimic(mimic, flags):
+    with tempfile.TemporaryDirectory(prefix="mimic-peer-") as d:
+        t0 = time.perf_counter()
+        p = subprocess.run([mimic, "main", *flags, "--out", os.path.join(d, "run")], cwd=d, capture_output=True, text=True)
+        wall = time.perf_counter() - t0
+    if p.returncode != 0:
+        sys.exit(f"learners_peer: mimic main {' '.join(flags)} failed ({p.returncode}): {p.stderr.strip()[-400:]}")
+    m = re.search(r"^Success rate:  (\S+)$", p.stdout, re.M)
+    return wall, float(m.group(1)) if m else float("nan")
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--mimic", default="build/mimic")
+    ap.add_argument("--pg-iters", type=int, default=100, help="REINFORCE iterations on both sides (default: the handout's 100)")
+    ap.add_argument("--only", choices=["bc", "pg"], help="run one loop")
+    ap.add_argument("--seed", type=int, default=0)
+    a = ap.parse_args()
+    torch.set_num_threads(1)
+    mimic = os.path.abspath(a.mimic)
+    try:
+        affinity = sorted(os.sched_getaffinity(0))
+    except AttributeError:
+        affinity = []
+    print(f"torch {torch.__version__}, {torch.get_num_threads()} thread; numpy {np.__version__}; CPUs allowed {affinity}; "
+          f"load average {os.getloadavg()[0]:.2f}")
+    rows = []
+    if a.only in (None, "bc"):
+        m_wall, m_rate = run_mimic(mimic, ["--env", "reacher", "--train", "behavior_cloning", "--policy", "gaussian",
+                                           "--seed", str(a.seed)])
+        t0 = time.perf_counter()
+        p_rate = bc_gaussian(a.seed)
+        rows.append(("bc_gaussian reacher-v4", m_wall, time.perf_counter() - t0, m_rate, p_rate))
+    if a.only in (None, "pg"):
+        flags = ["--task", "policy_gradient", "--seed", str(a.seed)]
+        if a.pg_iters != 100:
+            flags += ["--set", f"num_iters={a.pg_iters}"]
+        m_wall, m_rate = run_mimic(mimic, flags)
+        t0 = time.perf_counter()
+        p_rate = reinforce(a.seed, a.pg_iters)
+        rows.append((f"reinforce pendulum ({a.pg_iters} it)", m_wall, time.perf_counter() - t0, m_rate, p_rate))
+    print(f"{'loop':<28} {'mimic s':>9} {'PyTorch s':>10} {'ratio':>7}  {'success mimic / PyTorch':>24}")
+    for name, mw, pw, mr, pr in rows:
+        print(f"{name:<28} {mw:9.2f} {pw:10.2f} {pw / mw:6.1f}x  {mr:11.2f} / {pr:.2f}")
+    print("ratio = PyTorch wall time / mimic wall time, both end to end on the same core in this run")
+
+
+if __name__ == "__main__":
+    main()
