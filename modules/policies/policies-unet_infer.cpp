@@ -7,6 +7,7 @@ module;
 #include <memory>
 #include <span>
 #include <vector>
+#include <xmmintrin.h>
 module mimic.policies;
 import mimic.core;
 
@@ -270,6 +271,14 @@ void UnetInfer::reserve(int batch, int horizon) {
 void UnetInfer::forward(const float* x, std::span<const std::int32_t> t, const float* cond_in, int nb, float* out) {
   Impl& m = *impl_;
   core::check(m.w != nullptr && nb > 0 && nb <= m.cap, "UnetInfer::forward: prepare() and reserve() first");
+  // Flush denormals for the pass (restored on return): Mish of very negative pre-activations and
+  // the products that follow reach the subnormal range, where every multiply takes a microcode
+  // assist; values below 1.2e-38 are noise for the noise prediction.
+  struct Ftz {
+    unsigned saved = _mm_getcsr();
+    Ftz() { _mm_setcsr(saved | 0x8040u); }  // FTZ | DAZ
+    ~Ftz() { _mm_setcsr(saved); }
+  } ftz;
   core::check(t.size() == 1 || t.size() == static_cast<std::size_t>(nb), "UnetInfer::forward: t must be (1) or (batch)");
   const auto& c = m.lay.config;
   const float* w = m.w;
