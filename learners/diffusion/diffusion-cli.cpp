@@ -35,6 +35,7 @@ constexpr Key kKeys[] = {
     {"periodic_eval_episodes", "episodes of each periodic evaluation"},
     {"expert_mode", "expert mode, e.g. two-route on pointmaze-course"},
     {"ema", "1 = evaluate and save the EMA weights"},
+    {"action_horizon", "actions executed per sampled chunk before re-planning"},
     {"bf16", "1 = evaluate with bfloat16 weights (half the weight bytes per denoising step)"},
 };
 
@@ -66,6 +67,7 @@ core::Expected<void> apply_set(RunOptions& o, const std::string& kv) {
     else if (k == "expert_mode") o.expert_mode = v;
     else if (k == "ema") o.recipe.ema = std::stoi(v) != 0;
     else if (k == "bf16") o.bf16 = std::stoi(v) != 0;
+    else if (k == "action_horizon") o.recipe.action_horizon = std::stoi(v);
     else {
       std::string valid;
       for (const auto& key : kKeys) valid += (valid.empty() ? "" : ", ") + std::string(key.name);
