@@ -287,6 +287,137 @@ def reinforce(seed, iters):
     return survived / 100
 
 
+class PendulumBatch:
+    """N independent InvertedPendulum envs stepped together (NumPy vectorised RK4 of ENVS.md §3.2).
+    legacy=True uses the -v2 (MuJoCo 2.1.0 cylinder-approximation) constants of ENVS.md §3.2."""
+
+    V4 = (15.490567153329286, 0.64042426924369633, 1.5055774924089917, 0.0025092958206816532,
+          14.769715200532211, 0.024616192000887018)
+    V2 = (14.320167857431958, 0.61535380691957497, 1.4686169689987729, 0.0024476949483312883,
+          14.407132465877963, 0.024011887443129942)
+
+    def __init__(self, rng, legacy=False):
+        self.rng, self.c = rng, self.V2 if legacy else self.V4
+
+    def reset(self, n):
+        # per env: qpos then qvel, each U(-0.01, 0.01, 2), like reset() of the single env
+        return self.rng.uniform(-0.01, 0.01, (n, 4))
+
+    def _acc(self, th, xd, thd, u):
+        m00, m11, ez, ex, gz, gx = self.c
+        c, s = np.cos(th), np.sin(th)
+        m01 = ez * c - ex * s
+        tx = 100.0 * u - xd + (ez * s + ex * c) * thd * thd
+        tt = -thd + gz * s + gx * c
+        det = m00 * m11 - m01 * m01
+        return (m11 * tx - m01 * tt) / det, (m00 * tt - m01 * tx) / det
+
+    def step(self, s, a):
+        u = np.clip(a.astype(np.float64), -3.0, 3.0)
+        x, th, xd, thd = s[:, 0].copy(), s[:, 1].copy(), s[:, 2].copy(), s[:, 3].copy()
+        h = 0.02
+
+        def f(th_, xd_, thd_):
+            ax, at = self._acc(th_, xd_, thd_, u)
+            return xd_, thd_, ax, at
+
+        for _ in range(2):
+            k1 = f(th, xd, thd)
+            k2 = f(th + 0.5 * h * k1[1], xd + 0.5 * h * k1[2], thd + 0.5 * h * k1[3])
+            k3 = f(th + 0.5 * h * k2[1], xd + 0.5 * h * k2[2], thd + 0.5 * h * k2[3])
+            k4 = f(th + h * k3[1], xd + h * k3[2], thd + h * k3[3])
+            x = x + h / 6 * (k1[0] + 2 * k2[0] + 2 * k3[0] + k4[0])
+            th = th + h / 6 * (k1[1] + 2 * k2[1] + 2 * k3[1] + k4[1])
+            xd = xd + h / 6 * (k1[2] + 2 * k2[2] + 2 * k3[2] + k4[2])
+            thd = thd + h / 6 * (k1[3] + 2 * k2[3] + 2 * k3[3] + k4[3])
+        obs = np.stack([x, th, xd, thd], 1)
+        done = ~np.isfinite(obs).all(1) | (np.abs(th) > 0.2)
+        return obs, done
+
+
+def rollout_pg_batch(env, policy, n, T):
+    """n trajectories of <= T steps, all envs stepped together; the same per-trajectory distribution as
+    n calls of rollout_pg (a ~ N(mu, sigma) per step, reward 1 per step incl. the terminating one)."""
+    o = env.reset(n)
+    alive = np.ones(n, bool)
+    obs, acts = [[] for _ in range(n)], [[] for _ in range(n)]
+    for _ in range(T):
+        idx = np.nonzero(alive)[0]
+        if idx.size == 0:
+            break
+        with torch.no_grad():
+            mu, std, _ = policy(torch.from_numpy(o[idx]).float())
+            a = torch.normal(mu, std).numpy()
+        for k, i in enumerate(idx):
+            obs[i].append(o[i].copy())
+            acts[i].append(a[k])
+        o2, done = env.step(o[idx], a[:, 0])
+        o[idx] = o2
+        alive[idx[done]] = False
+    return [(np.array(obs[i]), np.array(acts[i]), np.ones(len(obs[i]))) for i in range(n)]
+
+
+def reinforce_batched(seed, iters, legacy=False, log=None):
+    """The reinforce() loop above with batched rollouts; returns (trace, success, avg reward (all))."""
+    rng = np.random.default_rng(seed)
+    torch.manual_seed(seed)
+    env = PendulumBatch(rng, legacy)
+    policy, baseline = RLPolicy(), mlp(4, 64, 1, 2)
+    popt = torch.optim.Adam(policy.parameters(), lr=1e-3)
+    bopt = torch.optim.Adam(baseline.parameters(), lr=1e-3)
+    trace = []
+    for it in range(iters):
+        paths = rollout_pg_batch(env, policy, 100, 200)
+        if it % 10 == 0:
+            trace.append((it, np.mean([len(p[2]) for p in paths]), max(len(p[2]) for p in paths)))
+            if log:
+                log(f"  seed {seed} Episode: {it}, reward: {trace[-1][1]}, max path length: {trace[-1][2]}")
+        G = []
+        for _, _, r in paths:
+            g, nxt = np.zeros(len(r)), 0.0
+            for t in range(len(r) - 1, -1, -1):
+                nxt = r[t] + 0.99 * nxt
+                g[t] = nxt
+            G.append(g)
+        S = torch.tensor(np.concatenate([p[0] for p in paths]), dtype=torch.float32)
+        A = torch.tensor(np.concatenate([p[1] for p in paths]), dtype=torch.float32)
+        G = np.concatenate(G)
+        G = torch.tensor((G - G.mean()) / (G.std() + 1e-9), dtype=torch.float32)[:, None]
+        n = S.shape[0]
+        for _ in range(5):
+            perm = torch.randperm(n)
+            for b in range(n // 64):
+                idx = perm[b * 64:(b + 1) * 64]
+                loss = ((baseline(S[idx]) - G[idx]) ** 2).mean()
+                bopt.zero_grad()
+                loss.backward()
+                bopt.step()
+        with torch.no_grad():
+            b = baseline(S)
+        mu, std, log_std = policy(S)
+        logp = (-((A - mu) ** 2) / (2 * std ** 2) - 0.5 * math.log(2 * math.pi) - log_std).sum(-1, keepdim=True)
+        loss = -(logp * (G - b)).mean()
+        popt.zero_grad()
+        loss.backward()
+        popt.step()
+    lengths = [len(p[2]) for p in rollout_pg_batch(env, policy, 100, 200)]
+    return trace, sum(L == 200 for L in lengths) / 100, float(np.mean(lengths))
+
+
+def pg_seeds(seeds, iters, legacy):
+    """Success / avg reward (all) of the PyTorch REINFORCE over several seeds (statistical reference)."""
+    rows = []
+    for s in seeds:
+        t0 = time.perf_counter()
+        trace, succ, avg = reinforce_batched(s, iters, legacy, log=lambda m: print(m, flush=True))
+        rows.append((succ, avg))
+        print(f"seed {s}: success {succ:.2f}, avg reward (all) {avg:.2f}  ({time.perf_counter() - t0:.1f} s)", flush=True)
+    a = np.array(rows)
+    sd = a.std(0, ddof=1) if len(a) > 1 else np.zeros(2)
+    print(f"{'v2-legacy' if legacy else 'v4'} PyTorch over seeds {seeds[0]}..{seeds[-1]} (n={len(a)}): "
+          f"success {a[:, 0].mean():.3f} +- {sd[0]:.3f}, avg reward {a[:, 1].mean():.2f} +- {sd[1]:.2f}")
+
+
 def run_mimic(mimic, flags):
     with tempfile.TemporaryDirectory(prefix="mimic-peer-") as d:
         t0 = time.perf_counter()
@@ -304,8 +435,15 @@ def main():
     ap.add_argument("--pg-iters", type=int, default=100, help="REINFORCE iterations on both sides (default: the handout's 100)")
     ap.add_argument("--only", choices=["bc", "pg"], help="run one loop")
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--pg-seeds", help="statistics mode: the PyTorch REINFORCE alone (batched rollouts) over "
+                    "seeds A-B, printing the trace, success and avg reward per seed and their mean +- sd")
+    ap.add_argument("--pg-legacy", action="store_true", help="with --pg-seeds: the gym -v2 (MuJoCo 2.1.0) constants")
     a = ap.parse_args()
     torch.set_num_threads(1)
+    if a.pg_seeds:
+        lo, _, hi = a.pg_seeds.partition("-")
+        pg_seeds(list(range(int(lo), int(hi or lo) + 1)), a.pg_iters, a.pg_legacy)
+        return
     mimic = os.path.abspath(a.mimic)
     try:
         affinity = sorted(os.sched_getaffinity(0))
