@@ -15,6 +15,12 @@ this process, next to `mimic main` on the same core in the same invocation. Prin
 The PyTorch side acts one observation at a time, like the reference code's rollout loops; mimic
 runs its episodes batched. Run with bench/peers/run_learners_peer.sh (Debian python3-torch,
 taskset -c 0, one thread). Usage: learners_peer.py --mimic build/mimic [--pg-iters N] [--only bc|pg]
+
+Statistics mode (no mimic, no timing): learners_peer.py --pg-seeds 0-9 [--pg-legacy] [--pg-no-limits]
+runs the same REINFORCE with the 100 trajectories of an iteration stepped together, on a pendulum
+that also has MuJoCo's soft joint limits (the slider at +-1 m matters once episodes get long; it
+reproduces ENVS.md §3.4: a = +3 from rest first passes 1 m at step 8, peaks at 1.07007 m, rests at
+1.00201 m with the hinge at -1.57319), and prints each seed's trace, success and avg reward (all).
 """
 import argparse
 import math
@@ -296,36 +302,78 @@ class PendulumBatch:
     V2 = (14.320167857431958, 0.61535380691957497, 1.4686169689987729, 0.0024476949483312883,
           14.407132465877963, 0.024011887443129942)
 
-    def __init__(self, rng, legacy=False):
-        self.rng, self.c = rng, self.V2 if legacy else self.V4
+    def __init__(self, rng, legacy=False, limits=True):
+        self.rng, self.c, self.limits = rng, self.V2 if legacy else self.V4, limits
+        m00, m11, ez = self.c[0], self.c[1], self.c[2]
+        det0 = m00 * m11 - ez * ez
+        self.invweight0 = (m11 / det0, m00 / det0)  # diag(M^-1) at qpos0, MuJoCo's dof_invweight0
 
     def reset(self, n):
         # per env: qpos then qvel, each U(-0.01, 0.01, 2), like reset() of the single env
         return self.rng.uniform(-0.01, 0.01, (n, 4))
 
-    def _acc(self, th, xd, thd, u):
+    def _acc(self, x, th, xd, thd, u):
         m00, m11, ez, ex, gz, gx = self.c
         c, s = np.cos(th), np.sin(th)
         m01 = ez * c - ex * s
         tx = 100.0 * u - xd + (ez * s + ex * c) * thd * thd
         tt = -thd + gz * s + gx * c
         det = m00 * m11 - m01 * m01
-        return (m11 * tx - m01 * tt) / det, (m00 * tt - m01 * tx) / det
+        ax, at = (m11 * tx - m01 * tt) / det, (m00 * tt - m01 * tx) / det
+        if self.limits:
+            hit = np.nonzero((np.abs(x) > 1.0) | (np.abs(th) > 0.5 * math.pi))[0]
+            for i in hit:
+                ax[i], at[i] = self._limit(x[i], th[i], xd[i], thd[i], m01[i], det[i], ax[i], at[i])
+        return ax, at
+
+    def _limit(self, x, th, xd, thd, m01, det, ax, at):
+        """MuJoCo's soft joint limits (solref 0.02 -> timeconst 2*timestep = 0.04, dampratio 1; solimp
+        0.9, 0.95, 0.001, 0.5, 2; margin 0), the slider at +-1 m and the hinge at +-90 deg: the
+        constraint force solves the one-sided QP min 1/2 f(A+R)f - f(aref - J qdd), f >= 0."""
+        m00, m11 = self.c[0], self.c[1]
+        minv = ((m11 / det, -m01 / det), (-m01 / det, m00 / det))
+        q, qd, qdd = (x, th), (xd, thd), [ax, at]
+        rng_ = (1.0, 0.5 * math.pi)
+        act = []
+        for k in range(2):
+            if q[k] < -rng_[k]:
+                act.append((k, 1.0, q[k] + rng_[k]))
+            elif q[k] > rng_[k]:
+                act.append((k, -1.0, rng_[k] - q[k]))
+        tc, dmin, dmax, width = 0.04, 0.9, 0.95, 0.001
+        b, kk = 2.0 / (dmax * tc), 1.0 / (dmax * dmax * tc * tc)
+        A = [[si * sj * minv[ki][kj] for (kj, sj, _) in act] for (ki, si, _) in act]
+        rhs = []
+        for i, (k, sg, dist) in enumerate(act):
+            xx = min(1.0, abs(dist) / width)
+            y = 1.0 if xx >= 1.0 else (xx * xx / 0.5 if xx <= 0.5 else 1.0 - (1.0 - xx) ** 2 / 0.5)
+            imp = min(0.9999, max(1e-4, dmin + y * (dmax - dmin)))
+            A[i][i] += max(1e-15, (1.0 - imp) / imp * self.invweight0[k])
+            rhs.append(-b * sg * qd[k] - kk * imp * dist - sg * qdd[k])
+        f = [0.0] * len(act)
+        for _ in range(1 if len(act) == 1 else 100):
+            for i in range(len(act)):
+                r = rhs[i] - sum(A[i][j] * f[j] for j in range(len(act)) if j != i)
+                f[i] = max(0.0, r / A[i][i])
+        for i, (k, sg, _) in enumerate(act):
+            qdd[0] += minv[0][k] * sg * f[i]
+            qdd[1] += minv[1][k] * sg * f[i]
+        return qdd[0], qdd[1]
 
     def step(self, s, a):
         u = np.clip(a.astype(np.float64), -3.0, 3.0)
         x, th, xd, thd = s[:, 0].copy(), s[:, 1].copy(), s[:, 2].copy(), s[:, 3].copy()
         h = 0.02
 
-        def f(th_, xd_, thd_):
-            ax, at = self._acc(th_, xd_, thd_, u)
+        def f(x_, th_, xd_, thd_):
+            ax, at = self._acc(x_, th_, xd_, thd_, u)
             return xd_, thd_, ax, at
 
         for _ in range(2):
-            k1 = f(th, xd, thd)
-            k2 = f(th + 0.5 * h * k1[1], xd + 0.5 * h * k1[2], thd + 0.5 * h * k1[3])
-            k3 = f(th + 0.5 * h * k2[1], xd + 0.5 * h * k2[2], thd + 0.5 * h * k2[3])
-            k4 = f(th + h * k3[1], xd + h * k3[2], thd + h * k3[3])
+            k1 = f(x, th, xd, thd)
+            k2 = f(x + 0.5 * h * k1[0], th + 0.5 * h * k1[1], xd + 0.5 * h * k1[2], thd + 0.5 * h * k1[3])
+            k3 = f(x + 0.5 * h * k2[0], th + 0.5 * h * k2[1], xd + 0.5 * h * k2[2], thd + 0.5 * h * k2[3])
+            k4 = f(x + h * k3[0], th + h * k3[1], xd + h * k3[2], thd + h * k3[3])
             x = x + h / 6 * (k1[0] + 2 * k2[0] + 2 * k3[0] + k4[0])
             th = th + h / 6 * (k1[1] + 2 * k2[1] + 2 * k3[1] + k4[1])
             xd = xd + h / 6 * (k1[2] + 2 * k2[2] + 2 * k3[2] + k4[2])
@@ -357,11 +405,11 @@ def rollout_pg_batch(env, policy, n, T):
     return [(np.array(obs[i]), np.array(acts[i]), np.ones(len(obs[i]))) for i in range(n)]
 
 
-def reinforce_batched(seed, iters, legacy=False, log=None):
+def reinforce_batched(seed, iters, legacy=False, limits=True, log=None):
     """The reinforce() loop above with batched rollouts; returns (trace, success, avg reward (all))."""
     rng = np.random.default_rng(seed)
     torch.manual_seed(seed)
-    env = PendulumBatch(rng, legacy)
+    env = PendulumBatch(rng, legacy, limits)
     policy, baseline = RLPolicy(), mlp(4, 64, 1, 2)
     popt = torch.optim.Adam(policy.parameters(), lr=1e-3)
     bopt = torch.optim.Adam(baseline.parameters(), lr=1e-3)
@@ -404,17 +452,17 @@ def reinforce_batched(seed, iters, legacy=False, log=None):
     return trace, sum(L == 200 for L in lengths) / 100, float(np.mean(lengths))
 
 
-def pg_seeds(seeds, iters, legacy):
+def pg_seeds(seeds, iters, legacy, limits):
     """Success / avg reward (all) of the PyTorch REINFORCE over several seeds (statistical reference)."""
     rows = []
     for s in seeds:
         t0 = time.perf_counter()
-        trace, succ, avg = reinforce_batched(s, iters, legacy, log=lambda m: print(m, flush=True))
+        trace, succ, avg = reinforce_batched(s, iters, legacy, limits, log=lambda m: print(m, flush=True))
         rows.append((succ, avg))
         print(f"seed {s}: success {succ:.2f}, avg reward (all) {avg:.2f}  ({time.perf_counter() - t0:.1f} s)", flush=True)
     a = np.array(rows)
     sd = a.std(0, ddof=1) if len(a) > 1 else np.zeros(2)
-    print(f"{'v2-legacy' if legacy else 'v4'} PyTorch over seeds {seeds[0]}..{seeds[-1]} (n={len(a)}): "
+    print(f"{'v2-legacy' if legacy else 'v4'}{'' if limits else ' without joint limits'} PyTorch over seeds {seeds[0]}..{seeds[-1]} (n={len(a)}): "
           f"success {a[:, 0].mean():.3f} +- {sd[0]:.3f}, avg reward {a[:, 1].mean():.2f} +- {sd[1]:.2f}")
 
 
@@ -438,11 +486,13 @@ def main():
     ap.add_argument("--pg-seeds", help="statistics mode: the PyTorch REINFORCE alone (batched rollouts) over "
                     "seeds A-B, printing the trace, success and avg reward per seed and their mean +- sd")
     ap.add_argument("--pg-legacy", action="store_true", help="with --pg-seeds: the gym -v2 (MuJoCo 2.1.0) constants")
+    ap.add_argument("--pg-no-limits", action="store_true", help="with --pg-seeds: drop MuJoCo's soft joint limits "
+                    "(slider +-1 m, hinge +-90 deg), i.e. the bare closed form of ENVS.md §3.2")
     a = ap.parse_args()
     torch.set_num_threads(1)
     if a.pg_seeds:
         lo, _, hi = a.pg_seeds.partition("-")
-        pg_seeds(list(range(int(lo), int(hi or lo) + 1)), a.pg_iters, a.pg_legacy)
+        pg_seeds(list(range(int(lo), int(hi or lo) + 1)), a.pg_iters, a.pg_legacy, not a.pg_no_limits)
         return
     mimic = os.path.abspath(a.mimic)
     try:
