@@ -6,23 +6,13 @@
 # Pins everything to CPU 0 (one thread) with taskset when it is available.
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
+source "$here/peer_common.sh"
 bench=${1:-build/bench/nn/nn_bench}
 shift || true
 
 # Peer packages only (never needed to build or test mimic). OpenBLAS: on Debian's reference BLAS
 # PyTorch is 10-25x slower and the comparison would be meaningless.
-pkgs=(python3-torch python3-numpy libopenblas0-pthread)
-missing=()
-for p in "${pkgs[@]}"; do
-  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
-done
-if [ ${#missing[@]} -gt 0 ]; then
-  SUDO=""
-  [ "$(id -u)" -eq 0 ] || SUDO="sudo"
-  export DEBIAN_FRONTEND=noninteractive
-  $SUDO apt-get update -qq
-  $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
-fi
+ensure_debian_packages python3-torch python3-numpy libopenblas0-pthread
 # Make sure libblas.so.3 resolves to OpenBLAS (Debian's alternatives system), not the reference BLAS.
 blas_alt=$(update-alternatives --list libblas.so.3-x86_64-linux-gnu 2>/dev/null | grep -m1 openblas-pthread || true)
 if [ -n "$blas_alt" ]; then
@@ -34,9 +24,7 @@ if [ -n "$blas_alt" ]; then
   fi
 fi
 
-pin=()
-command -v taskset >/dev/null 2>&1 && pin=(taskset -c 0)
+set_pin
 # One thread everywhere. OPENBLAS_CORETYPE / OPENBLAS_L2_SIZE may be set on this machine to force a
 # kernel; they are unset for this command only so OpenBLAS picks its own kernel (the table reports it).
-exec env -u OPENBLAS_CORETYPE -u OPENBLAS_L2_SIZE OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 MKL_NUM_THREADS=1 \
-  "${pin[@]}" /usr/bin/python3 "$here/nn_peer.py" --nn-bench "$bench" "$@"
+exec env -u OPENBLAS_CORETYPE -u OPENBLAS_L2_SIZE "${single_thread_env[@]}" "${pin[@]}" /usr/bin/python3 "$here/nn_peer.py" --nn-bench "$bench" "$@"
