@@ -170,6 +170,14 @@ template <class T>
 void conv_bwd(T* dx, T* dw, T* db, const T* dout, const T* x, const T* w, int batch, int len, int cin, int cout,
               int k, int stride, int pad, T* scratch_a, T* scratch_da);
 
+// Stride-1 Conv1d with odd k and padding k/2 (the residual blocks' and the final block's), one GEMM
+// per output position over its valid taps (policies-unet_conv.cpp). pk and dwk: (k·cin·cout) each.
+template <class T>
+void same_conv_fwd(T* out, const T* x, const T* w, const T* b, int batch, int len, int cin, int cout, int k, T* pk);
+template <class T>
+void same_conv_bwd(T* dx, T* dw, T* db, const T* dout, const T* x, const T* w, int batch, int len, int cin, int cout,
+                   int k, T* pk, T* dwk);
+
 // ConvTranspose1d, weight (cin, cout, k); out (B, (L−1)·stride − 2·pad + k, cout). scratch: (B·L, cout·k).
 template <class T>
 void convt_fwd(T* out, const T* x, const T* w, const T* b, int batch, int len, int cin, int cout, int k,

@@ -35,6 +35,7 @@ struct UnetGraphT<T>::Impl {
   std::size_t fc = 0, fy = 0, fa = 0, fm = 0, fr = 0, g_fa = 0, g_h_final = 0;
   std::vector<std::size_t> cat_prev_g;  // gradient node of the tensor concatenated first in up level u
   std::size_t tmp1 = 0, tmp2 = 0, tmp3 = 0, sa = 0, sda = 0, de = 0;
+  std::size_t pk = 0, dwk = 0;  // a same-padded conv's tap-major weight and weight gradient
   std::vector<float> freqs;  // (E/2) sinusoid frequencies (computed in double, stored as float like PyTorch)
   std::size_t fin_in = 0;  // the final conv block's input
 
@@ -44,7 +45,7 @@ struct UnetGraphT<T>::Impl {
     const auto& c = lay.config;
     const int levels = static_cast<int>(c.down_dims.size());
     const int g = c.groups;
-    std::size_t used = 0, max_blc = 0, max_col = 0;
+    std::size_t used = 0, max_blc = 0, max_col = 0, max_w = 0;
     auto take = [&](std::size_t n) {
       const std::size_t o = used;
       used += (n + 15) / 16 * 16;
@@ -79,8 +80,8 @@ struct UnetGraphT<T>::Impl {
       k.e = take(B * 2 * k.cout);
       max_blc = std::max({max_blc, n, B * len * k.cin});
       max_c = std::max(max_c, k.cout);
-      note_conv(len, k.cin, rp.conv1.k, 1, rp.conv1.k / 2);
-      note_conv(len, k.cout, rp.conv2.k, 1, rp.conv2.k / 2);
+      max_w = std::max({max_w, static_cast<std::size_t>(rp.conv1.k) * k.cin * k.cout,
+                        static_cast<std::size_t>(rp.conv2.k) * k.cout * k.cout});
       return k;
     };
     down.clear(); mid.clear(); up.clear(); ds_out.clear(); ds_g.clear(); us_out.clear(); us_g.clear();
@@ -114,13 +115,15 @@ struct UnetGraphT<T>::Impl {
       us_g.push_back(take(B * len * ch));
     }
     const int d0 = c.down_dims[0];
-    note_conv(len, d0, lay.final_conv.k, 1, lay.final_conv.k / 2);
+    max_w = std::max(max_w, static_cast<std::size_t>(lay.final_conv.k) * d0 * d0);
     fc = take(B * len * d0); fy = take(B * len * d0); fa = take(B * len * d0);
     fm = take(B * g); fr = take(B * g); g_fa = take(B * len * d0); g_h_final = take(B * len * d0);
     max_blc = std::max(max_blc, B * len * d0);
     tmp1 = take(max_blc); tmp2 = take(max_blc); tmp3 = take(max_blc);
     sa = take(max_col); sda = take(max_col);
     de = take(B * 2 * static_cast<std::size_t>(max_c));
+    pk = take(max_w);
+    dwk = take(max_w);
     arena.assign(used, T(0));
     cap = b;
     horizon = h;
@@ -130,7 +133,7 @@ struct UnetGraphT<T>::Impl {
     k.in = in;
     const int L = k.len, co = k.cout, ci = k.cin, G = lay.config.groups;
     const std::size_t n = static_cast<std::size_t>(nb) * L * co;
-    ops::conv_fwd(p(k.h1), p(in), w + rp.conv1.w, w + rp.conv1.b, nb, L, ci, co, rp.conv1.k, 1, rp.conv1.k / 2, p(sa));
+    ops::same_conv_fwd(p(k.h1), p(in), w + rp.conv1.w, w + rp.conv1.b, nb, L, ci, co, rp.conv1.k, p(pk));
     ops::gn_fwd(p(k.y1), p(k.m1), p(k.r1), p(k.h1), w + rp.gn1.w, w + rp.gn1.b, nb, L, co, G);
     ops::mish_fwd(p(k.a1), p(k.y1), n);
     // FiLM: e = Linear(Mish(cond)); the first `co` outputs scale, the next `co` shift (used as is).
@@ -142,7 +145,7 @@ struct UnetGraphT<T>::Impl {
         for (int j = 0; j < co; ++j) p(k.f)[o + j] = sc[j] * p(k.a1)[o + j] + sc[co + j];
       }
     }
-    ops::conv_fwd(p(k.h2), p(k.f), w + rp.conv2.w, w + rp.conv2.b, nb, L, co, co, rp.conv2.k, 1, rp.conv2.k / 2, p(sa));
+    ops::same_conv_fwd(p(k.h2), p(k.f), w + rp.conv2.w, w + rp.conv2.b, nb, L, co, co, rp.conv2.k, p(pk));
     ops::gn_fwd(p(k.y2), p(k.m2), p(k.r2), p(k.h2), w + rp.gn2.w, w + rp.gn2.b, nb, L, co, G);
     T* out = p(k.out);
     if (rp.res.out > 0)
@@ -165,8 +168,8 @@ struct UnetGraphT<T>::Impl {
     std::fill(d2, d2 + n, T(0));
     ops::gn_bwd(d2, gr + rp.gn2.w, gr + rp.gn2.b, d1, p(k.h2), p(k.m2), p(k.r2), w + rp.gn2.w, nb, L, co, G);
     std::fill(d3, d3 + n, T(0));
-    ops::conv_bwd(d3, gr + rp.conv2.w, gr + rp.conv2.b, d2, p(k.f), w + rp.conv2.w, nb, L, co, co, rp.conv2.k, 1,
-                  rp.conv2.k / 2, p(sa), p(sda));
+    ops::same_conv_bwd(d3, gr + rp.conv2.w, gr + rp.conv2.b, d2, p(k.f), w + rp.conv2.w, nb, L, co, co, rp.conv2.k,
+                       p(pk), p(dwk));
     T* dE = p(de);
     for (int b = 0; b < nb; ++b) {
       const T* sc = p(k.e) + static_cast<std::size_t>(b) * 2 * co;
@@ -187,8 +190,8 @@ struct UnetGraphT<T>::Impl {
     ops::mish_bwd(d1, d1, p(k.y1), n);
     std::fill(d2, d2 + n, T(0));
     ops::gn_bwd(d2, gr + rp.gn1.w, gr + rp.gn1.b, d1, p(k.h1), p(k.m1), p(k.r1), w + rp.gn1.w, nb, L, co, G);
-    ops::conv_bwd(dx, gr + rp.conv1.w, gr + rp.conv1.b, d2, p(k.in), w + rp.conv1.w, nb, L, ci, co, rp.conv1.k, 1,
-                  rp.conv1.k / 2, p(sa), p(sda));
+    ops::same_conv_bwd(dx, gr + rp.conv1.w, gr + rp.conv1.b, d2, p(k.in), w + rp.conv1.w, nb, L, ci, co, rp.conv1.k,
+                       p(pk), p(dwk));
     if (rp.res.out > 0) {
       ops::conv_bwd(dx, gr + rp.res.w, gr + rp.res.b, dout, p(k.in), w + rp.res.w, nb, L, ci, co, 1, 1, 0, p(sa),
                     p(sda));
@@ -305,7 +308,7 @@ void UnetGraphT<T>::forward(const T* w, const T* x, std::span<const std::int32_t
   m.g_h_final = hg;
   const int d0 = c.down_dims[0];
   const auto& fcp = m.lay.final_conv;
-  ops::conv_fwd(m.p(m.fc), m.p(h), w + fcp.w, w + fcp.b, nb, len, d0, d0, fcp.k, 1, fcp.k / 2, m.p(m.sa));
+  ops::same_conv_fwd(m.p(m.fc), m.p(h), w + fcp.w, w + fcp.b, nb, len, d0, d0, fcp.k, m.p(m.pk));
   ops::gn_fwd(m.p(m.fy), m.p(m.fm), m.p(m.fr), m.p(m.fc), w + m.lay.final_gn.w, w + m.lay.final_gn.b, nb, len, d0,
               c.groups);
   ops::mish_fwd(m.p(m.fa), m.p(m.fy), static_cast<std::size_t>(nb) * len * d0);
@@ -344,8 +347,8 @@ void UnetGraphT<T>::backward(const T* w, T* gr, const T* dout, T* dx) {
   ops::gn_bwd(m.p(m.tmp2), gr + m.lay.final_gn.w, gr + m.lay.final_gn.b, m.p(m.tmp1), m.p(m.fc), m.p(m.fm),
               m.p(m.fr), w + m.lay.final_gn.w, nb, H, d0, c.groups);
   const auto& fcp = m.lay.final_conv;
-  ops::conv_bwd(m.p(m.g_h_final), gr + fcp.w, gr + fcp.b, m.p(m.tmp2), m.p(m.fin_in), w + fcp.w, nb, H, d0, d0,
-                fcp.k, 1, fcp.k / 2, m.p(m.sa), m.p(m.sda));
+  ops::same_conv_bwd(m.p(m.g_h_final), gr + fcp.w, gr + fcp.b, m.p(m.tmp2), m.p(m.fin_in), w + fcp.w, nb, H, d0, d0,
+                     fcp.k, m.p(m.pk), m.p(m.dwk));
 
   for (int u = levels - 2; u >= 0; --u) {
     auto& b1 = m.up[2 * u + 1];
