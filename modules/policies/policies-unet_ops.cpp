@@ -5,6 +5,7 @@ module;
 #include <cstddef>
 #include <cstdint>
 #include <cstring>
+#include <type_traits>
 module mimic.policies;
 import mimic.tensor;
 
@@ -203,6 +204,25 @@ void convt_bwd(T* dx, T* dw, T* db, const T* dout, const T* x, const T* w, int b
   if (dx != nullptr) tensor::gemm(Trans::no, Trans::yes, m, cin, nk, T(1), scratch, nk, w, nk, T(1), dx, cin);
 }
 
+// GroupNorm in channels-last: a group is cg adjacent channels of every row t of a sample. Sums over
+// a group run as kLanes independent per-channel accumulators (a vectorisable loop; one serial
+// float sum would not vectorise) folded in a fixed order at the end, so results stay reproducible.
+constexpr int kLanes = 64;
+
+// Σ over t and j < cg of f(t, j) for row pointers row(t) + j.
+template <class T, class F>
+inline T group_sum(int len, int cg, F f) {
+  T total = 0;
+  for (int j0 = 0; j0 < cg; j0 += kLanes) {
+    const int w = std::min(kLanes, cg - j0);
+    T acc[kLanes] = {};
+    for (int t = 0; t < len; ++t)
+      for (int j = 0; j < w; ++j) acc[j] += f(t, j0 + j);
+    for (int j = 0; j < w; ++j) total += acc[j];
+  }
+  return total;
+}
+
 template <class T>
 void gn_fwd(T* y, T* mean, T* rstd, const T* x, const T* gamma, const T* beta, int batch, int len, int c, int g) {
   const int cg = c / g;
@@ -210,23 +230,21 @@ void gn_fwd(T* y, T* mean, T* rstd, const T* x, const T* gamma, const T* beta, i
   for (int b = 0; b < batch; ++b) {
     const std::size_t base = static_cast<std::size_t>(b) * len * c;
     for (int gi = 0; gi < g; ++gi) {
-      T s = 0, ss = 0;
-      for (int t = 0; t < len; ++t) {
-        const T* row = x + base + static_cast<std::size_t>(t) * c + gi * cg;
-        for (int j = 0; j < cg; ++j) s += row[j];
-      }
-      const T mu = s * inv_n;
+      const T* xg = x + base + gi * cg;
+      const T mu = group_sum<T>(len, cg, [&](int t, int j) { return xg[static_cast<std::size_t>(t) * c + j]; }) * inv_n;
       // Two passes (mean, then centred squares) keep the biased variance accurate in float.
-      for (int t = 0; t < len; ++t) {
-        const T* row = x + base + static_cast<std::size_t>(t) * c + gi * cg;
-        for (int j = 0; j < cg; ++j) ss += (row[j] - mu) * (row[j] - mu);
-      }
+      const T ss = group_sum<T>(len, cg, [&](int t, int j) {
+        const T d = xg[static_cast<std::size_t>(t) * c + j] - mu;
+        return d * d;
+      });
       const T r = T(1) / std::sqrt(ss * inv_n + T(1e-5));
       mean[b * g + gi] = mu;
       rstd[b * g + gi] = r;
+      const T* ga = gamma + gi * cg;
+      const T* be = beta + gi * cg;
       for (int t = 0; t < len; ++t) {
         const std::size_t o = base + static_cast<std::size_t>(t) * c + gi * cg;
-        for (int j = 0; j < cg; ++j) y[o + j] = (x[o + j] - mu) * r * gamma[gi * cg + j] + beta[gi * cg + j];
+        for (int j = 0; j < cg; ++j) y[o + j] = (x[o + j] - mu) * r * ga[j] + be[j];
       }
     }
   }
@@ -241,40 +259,61 @@ void gn_bwd(T* dx, T* dgamma, T* dbeta, const T* dy, const T* x, const T* mean, 
     const std::size_t base = static_cast<std::size_t>(b) * len * c;
     for (int gi = 0; gi < g; ++gi) {
       const T mu = mean[b * g + gi], r = rstd[b * g + gi];
-      T sum_d = 0, sum_dx = 0;  // Σ dx̂ and Σ dx̂·x̂ over the group
+      const T* ga = gamma + gi * cg;
+      T* dga = dgamma + gi * cg;
+      T* dbe = dbeta + gi * cg;
+      const T* xg = x + base + gi * cg;
+      const T* dg = dy + base + gi * cg;
       for (int t = 0; t < len; ++t) {
-        const std::size_t o = base + static_cast<std::size_t>(t) * c + gi * cg;
+        const std::size_t o = static_cast<std::size_t>(t) * c;
         for (int j = 0; j < cg; ++j) {
-          const T xh = (x[o + j] - mu) * r;
-          const T d = dy[o + j];
-          dgamma[gi * cg + j] += d * xh;
-          dbeta[gi * cg + j] += d;
-          const T dxh = d * gamma[gi * cg + j];
-          sum_d += dxh;
-          sum_dx += dxh * xh;
+          const T xh = (xg[o + j] - mu) * r;
+          dga[j] += dg[o + j] * xh;
+          dbe[j] += dg[o + j];
         }
       }
       if (dx == nullptr) continue;
-      const T md = sum_d * inv_n, mdx = sum_dx * inv_n;
+      // Σ dx̂ and Σ dx̂·x̂ over the group, dx̂ = dy·γ.
+      const T md = group_sum<T>(len, cg, [&](int t, int j) { return dg[static_cast<std::size_t>(t) * c + j] * ga[j]; }) *
+                   inv_n;
+      const T mdx = group_sum<T>(len, cg, [&](int t, int j) {
+                      const std::size_t o = static_cast<std::size_t>(t) * c + j;
+                      return dg[o] * ga[j] * ((xg[o] - mu) * r);
+                    }) *
+                    inv_n;
+      T* dxg = dx + base + gi * cg;
       for (int t = 0; t < len; ++t) {
-        const std::size_t o = base + static_cast<std::size_t>(t) * c + gi * cg;
+        const std::size_t o = static_cast<std::size_t>(t) * c;
         for (int j = 0; j < cg; ++j) {
-          const T xh = (x[o + j] - mu) * r;
-          dx[o + j] += r * (dy[o + j] * gamma[gi * cg + j] - md - xh * mdx);
+          const T xh = (xg[o + j] - mu) * r;
+          dxg[o + j] += r * (dg[o + j] * ga[j] - md - xh * mdx);
         }
       }
     }
   }
 }
 
+// Elementwise, so in place (dx == dy, y == x) is safe: the pragma lets the vectoriser skip the
+// overlap check that would otherwise send the in-place calls down the scalar loop.
+// (The float64 instantiation calls std::exp, which does not vectorise: it keeps the plain loop.)
 template <class T>
 void mish_fwd(T* y, const T* x, std::size_t n) {
-  for (std::size_t i = 0; i < n; ++i) y[i] = mish1(x[i]);
+  if constexpr (std::is_same_v<T, float>) {
+#pragma clang loop vectorize(assume_safety)
+    for (std::size_t i = 0; i < n; ++i) y[i] = mish1(x[i]);
+  } else {
+    for (std::size_t i = 0; i < n; ++i) y[i] = mish1(x[i]);
+  }
 }
 
 template <class T>
 void mish_bwd(T* dx, const T* dy, const T* x, std::size_t n) {
-  for (std::size_t i = 0; i < n; ++i) dx[i] = dy[i] * mish_grad1(x[i]);
+  if constexpr (std::is_same_v<T, float>) {
+#pragma clang loop vectorize(assume_safety)
+    for (std::size_t i = 0; i < n; ++i) dx[i] = dy[i] * mish_grad1(x[i]);
+  } else {
+    for (std::size_t i = 0; i < n; ++i) dx[i] = dy[i] * mish_grad1(x[i]);
+  }
 }
 
 #define MIMIC_UNET_OPS(T)                                                                                        \
