@@ -1,4 +1,5 @@
 module;
+#include <algorithm>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -34,7 +35,7 @@ ParamSet::Slab ParamSet::allocate(std::size_t n) {
   return Slab(p);
 }
 
-ParamSet::ParamSet(const ParamSet& other) : infos_(other.infos_), size_(other.size_) {
+ParamSet::ParamSet(const ParamSet& other) : infos_(other.infos_), size_(other.size_), capacity_(other.size_) {
   values_ = allocate(size_);
   grads_ = allocate(size_);
   if (size_ > 0) {
@@ -52,9 +53,11 @@ ParamSet::ParamSet(ParamSet&& other) noexcept
     : infos_(std::move(other.infos_)),
       values_(std::move(other.values_)),
       grads_(std::move(other.grads_)),
-      size_(other.size_) {
+      size_(other.size_),
+      capacity_(other.capacity_) {
   other.infos_.clear();
   other.size_ = 0;
+  other.capacity_ = 0;
 }
 
 ParamSet& ParamSet::operator=(ParamSet&& other) noexcept {
@@ -63,8 +66,10 @@ ParamSet& ParamSet::operator=(ParamSet&& other) noexcept {
     values_ = std::move(other.values_);
     grads_ = std::move(other.grads_);
     size_ = other.size_;
+    capacity_ = other.capacity_;
     other.infos_.clear();
     other.size_ = 0;
+    other.capacity_ = 0;
   }
   return *this;
 }
@@ -88,16 +93,26 @@ ParamId ParamSet::add(std::string_view name, std::span<const int> shape) {
   info.offset = (size_ + kParamAlign - 1) / kParamAlign * kParamAlign;
   info.size = n;
   const std::size_t new_size = info.offset + n;
-  Slab v = allocate(new_size), g = allocate(new_size);
+  // Doubling keeps the total copy work linear in the final size: reallocating to the exact size
+  // on every add made building the course's 65M-parameter U-Net take minutes.
+  if (new_size > capacity_) reserve(std::max(new_size, 2 * capacity_));
+  size_ = new_size;
+  infos_.push_back(std::move(info));
+  return ParamId{static_cast<std::uint32_t>(infos_.size() - 1)};
+}
+
+void ParamSet::reserve(std::size_t floats) {
+  if (floats <= capacity_) return;
+  // allocate() zeroes the new slabs, so the tail past size_ (future alignment gaps and
+  // parameters) starts at zero as add() promises.
+  Slab v = allocate(floats), g = allocate(floats);
   if (size_ > 0) {
     std::memcpy(v.get(), values_.get(), size_ * sizeof(float));
     std::memcpy(g.get(), grads_.get(), size_ * sizeof(float));
   }
   values_ = std::move(v);
   grads_ = std::move(g);
-  size_ = new_size;
-  infos_.push_back(std::move(info));
-  return ParamId{static_cast<std::uint32_t>(infos_.size() - 1)};
+  capacity_ = floats;
 }
 
 ParamId ParamSet::add(std::string_view name, std::initializer_list<int> shape) {

@@ -32,6 +32,8 @@ inline constexpr std::size_t kParamAlign = 16;
 /// All parameters of a model in one contiguous float32 slab plus one gradient slab of the same
 /// layout, with named views. Parameters are added during setup (which may allocate); after that
 /// views are stable and nothing allocates. Optimisers and EMA are single loops over values().
+/// The slabs grow geometrically (or once, after reserve()), so building an n-float model copies
+/// O(n) floats in total, not O(n · count).
 class ParamSet {
  public:
   ParamSet() = default;
@@ -46,10 +48,17 @@ class ParamSet {
   ~ParamSet() = default;
 
   /// Adds a zero-initialised parameter; the name must be new and every dimension positive.
-  /// Invalidates spans taken earlier (the slab may move); ParamIds stay valid.
+  /// Invalidates spans taken earlier when the slab has to grow (see capacity()); ParamIds and
+  /// offsets stay valid.
   ParamId add(std::string_view name, std::span<const int> shape);
   /// Convenience overload: add("trunk.0.weight", {out, in}).
   ParamId add(std::string_view name, std::initializer_list<int> shape);
+
+  /// Makes room for `floats` slab entries (alignment gaps included), so adds up to that size never
+  /// move the slabs; never shrinks.
+  void reserve(std::size_t floats);
+  /// Floats the slabs can hold before the next add moves them (>= slab_size()).
+  [[nodiscard]] std::size_t capacity() const { return capacity_; }
 
   /// Number of parameters (entries).
   [[nodiscard]] std::size_t count() const { return infos_.size(); }
@@ -100,7 +109,8 @@ class ParamSet {
   std::vector<ParamInfo> infos_;
   Slab values_;
   Slab grads_;
-  std::size_t size_ = 0;
+  std::size_t size_ = 0;      // floats in use (the views' extent)
+  std::size_t capacity_ = 0;  // floats allocated in each slab; [size_, capacity_) holds zeros
 };
 
 }  // namespace mimic::nn

@@ -1,4 +1,5 @@
 module;
+#include <cstddef>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -92,6 +93,11 @@ ConditionalUnet1D::ConditionalUnet1D(const UnetConfig& config) {
   for (int d : config.down_dims) dims.push_back(d);
   const int levels = static_cast<int>(config.down_dims.size());
   auto& ps = params_;
+  // One allocation for the whole slab: the exact element count plus at most one alignment gap per
+  // tensor (≤ 12 per residual block; embedding, resampling and final layers besides).
+  const std::size_t tensors = 12u * static_cast<std::size_t>(2 + 2 * levels + 2 * (levels - 1)) + 4u +
+                              4u * static_cast<std::size_t>(levels - 1) + 6u;
+  ps.reserve(static_cast<std::size_t>(unet_param_count(config)) + tensors * (nn::kParamAlign - 1));
   // The reference registers mid_modules, diffusion_step_encoder, up_modules, down_modules and
   // final_conv in that order; the slab follows it so init draws in state_dict order.
   layout_.mid.push_back(put_res(ps, "mid_modules.0", dims[levels], dims[levels], cond, k));

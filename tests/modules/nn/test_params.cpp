@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <string>
 #include <utility>
 #include <vector>
 import mimic.core;
@@ -151,4 +152,59 @@ TEST(ParamSet, MoveKeepsViewsAndEmptiesTheSource) {
   EXPECT_EQ(moved.values(a)[1], 4.0f);
   EXPECT_EQ(ps.count(), 0u);  // NOLINT(bugprone-use-after-move): the moved-from state is specified
   EXPECT_EQ(ps.slab_size(), 0u);
+}
+
+TEST(ParamSet, GrowthIsGeometricSoBuildingCopiesLinearly) {
+  // Many small adds: the slab moves only O(log n) times (each move is counted where the data
+  // pointer changes), and every earlier value and gradient survives each move.
+  ParamSet ps;
+  int moves = 0;
+  const float* last = nullptr;
+  std::vector<mimic::nn::ParamId> ids;
+  for (int i = 0; i < 2000; ++i) {
+    ids.push_back(ps.add("p" + std::to_string(i), {3, 7}));
+    ps.values(ids.back())[0] = float(i);
+    ps.grads(ids.back())[20] = float(-i);
+    if (ps.values().data() != last) ++moves;
+    last = ps.values().data();
+    EXPECT_GE(ps.capacity(), ps.slab_size());
+  }
+  EXPECT_LE(moves, 16);  // 2000 adds of 32 floats: ~12 doublings, not 2000 reallocations
+  for (int i = 0; i < 2000; ++i) {
+    EXPECT_EQ(ps.values(ids[i])[0], float(i));
+    EXPECT_EQ(ps.grads(ids[i])[20], float(-i));
+    EXPECT_EQ(ps.values(ids[i])[1], 0.0f);
+  }
+  // Alignment gaps stay zero in both slabs.
+  const auto infos = ps.infos();
+  for (std::size_t k = 0; k + 1 < infos.size(); ++k)
+    for (std::size_t j = infos[k].offset + infos[k].size; j < infos[k + 1].offset; ++j) {
+      EXPECT_EQ(ps.values()[j], 0.0f);
+      EXPECT_EQ(ps.grads()[j], 0.0f);
+    }
+}
+
+TEST(ParamSet, ReserveKeepsTheSlabInPlace) {
+  ParamSet ps;
+  ps.add("first", {5});
+  ps.values()[0] = 3.0f;
+  ps.reserve(10'000);
+  EXPECT_EQ(ps.capacity(), 10'000u);
+  EXPECT_EQ(ps.values()[0], 3.0f);
+  const float* slab = ps.values().data();
+  // Views taken now stay valid across adds that fit the reservation.
+  const auto view = ps.values(*ps.find("first"));
+  for (int i = 0; i < 50; ++i) ps.add("w" + std::to_string(i), {10, 10});
+  EXPECT_EQ(ps.values().data(), slab);
+  EXPECT_EQ(view.data(), ps.values(*ps.find("first")).data());
+  EXPECT_EQ(view[0], 3.0f);
+  ps.reserve(10);  // never shrinks
+  EXPECT_EQ(ps.capacity(), 10'000u);
+  // A copy holds exactly the used slab; moving hands over the capacity.
+  ParamSet copy(ps);
+  EXPECT_EQ(copy.slab_size(), ps.slab_size());
+  EXPECT_EQ(copy.hash(), ps.hash());
+  ParamSet moved(std::move(ps));
+  EXPECT_EQ(moved.capacity(), 10'000u);
+  EXPECT_EQ(moved.values().data(), slab);
 }

@@ -174,10 +174,17 @@ TEST(Unet, ReferenceParameterCounts) {
             static_cast<std::size_t>(policies::unet_param_count(bench)));
 }
 
-// nn::ParamSet::add reallocates the slab on every add (quadratic), so this takes minutes until it
-// grows geometrically; it is disabled by default and run by hand (--gtest_also_run_disabled_tests).
-TEST(Unet, DISABLED_CourseNetworkBuilds) {
-  EXPECT_EQ(ConditionalUnet1D(config(2, 16, 256, {256, 512, 1024})).params().num_elements(), 65439234u);
+// The course's network (ALGORITHMS §6.3: [256, 512, 1024], embedding 256): 65,439,234 parameters,
+// built in one slab allocation (ParamSet::reserve; the slab used to be reallocated on every add,
+// which took two minutes here). The formula count must agree as well.
+TEST(Unet, CourseNetworkBuilds) {
+  const auto course = config(2, 16, 256, {256, 512, 1024});
+  ConditionalUnet1D net(course);
+  EXPECT_EQ(net.params().num_elements(), 65439234u);
+  EXPECT_EQ(policies::unet_param_count(course), 65439234);
+  EXPECT_LE(net.params().slab_size(), net.params().capacity());
+  // The constructor's reservation sufficed: a growth would have doubled the capacity.
+  EXPECT_LT(net.params().capacity(), net.params().slab_size() + 16 * 1024);
 }
 
 TEST(Unet, StateDictNamesAndShapes) {
