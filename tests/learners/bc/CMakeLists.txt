@@ -8,3 +8,7 @@ if(TARGET mimic)
   mimic_test(NAME test_cli_train SOURCES test_cli_train.cpp)
   add_dependencies(test_cli_train mimic)
 endif()
+# Golden: the 579 Gaussian BC step from PyTorch's seed-0 init on the handout's batches reproduces the
+# handout's printed epochs 0-9 (testdata/course/bc579_handout_trace.npz).
+mimic_test(NAME test_bc_handout_trace SOURCES test_bc_handout_trace.cpp
+  DEPS mimic.learners.common mimic.policies mimic.optim mimic.checkpoint mimic.core LABELS golden)
