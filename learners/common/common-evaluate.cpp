@@ -1,4 +1,5 @@
 module;
+#include <algorithm>
 #include <cstdint>
 #include <string>
 #include <utility>
@@ -29,7 +30,36 @@ EvalResult evaluate(const envs::Env& env, policies::Policy& policy, const EvalPr
     const bool ok = p.rule == SuccessRule::survived ? path.length == p.episode_length : path.success;
     success.push_back(ok ? 1 : 0);
   }
-  return summarize(std::move(returns), std::move(success), std::move(lengths));
+  auto r = summarize(std::move(returns), std::move(success), std::move(lengths));
+  if (p.route_label) {
+    for (const auto& path : paths) r.routes.push_back(p.route_label(path.obs, env.spec().obs_dim));
+  }
+  return r;
+}
+
+std::vector<RouteCount> success_routes(const EvalResult& r) {
+  std::vector<RouteCount> out;
+  for (std::size_t k = 0; k < r.routes.size(); ++k) {
+    if (!r.success[k]) continue;
+    auto it = std::find_if(out.begin(), out.end(), [&](const RouteCount& c) { return c.route == r.routes[k]; });
+    if (it == out.end()) {
+      out.push_back({r.routes[k], 1});
+    } else {
+      ++it->successes;
+    }
+  }
+  return out;
+}
+
+std::string routes_line(const EvalResult& r) {
+  if (r.routes.empty()) return {};
+  std::string out = "routes of successful episodes:";
+  const auto counts = success_routes(r);
+  if (counts.empty()) out += " none";
+  for (std::size_t i = 0; i < counts.size(); ++i) {
+    out += (i ? ", " : " ") + counts[i].route + " " + std::to_string(counts[i].successes);
+  }
+  return out + "\n";
 }
 
 EvalResult summarize(std::vector<double> returns, std::vector<std::uint8_t> success, std::vector<int> lengths) {
@@ -81,6 +111,11 @@ std::string eval_json(const EvalResult& r, std::uint64_t seed) {
   j["avg_reward_all"] = r.avg_reward_all;
   j["episodes"] = r.episodes;
   j["seed"] = seed;
+  if (!r.routes.empty()) {
+    nlohmann::ordered_json routes = nlohmann::ordered_json::object();
+    for (const auto& c : success_routes(r)) routes[c.route] = c.successes;
+    j["success_routes"] = routes;
+  }
   return j.dump(2) + "\n";
 }
 

@@ -1,5 +1,7 @@
 module;
 #include <cstdint>
+#include <functional>
+#include <span>
 #include <string>
 #include <vector>
 export module mimic.learners.common:evaluate;
@@ -26,6 +28,9 @@ struct EvalProtocol {
   SuccessRule rule = SuccessRule::final_state;
   std::uint64_t env_seed = 0;
   std::uint64_t policy_seed = 0;
+  // Optional: names each episode's route from its observations (T x obs_dim), e.g. the
+  // pointmaze-course corridors (EnvInfo::route_label); empty = no route split.
+  std::function<std::string(std::span<const double> observations, int obs_dim)> route_label = nullptr;
 };
 
 /// Per-episode outcomes and the course's summary numbers.
@@ -39,6 +44,13 @@ struct EvalResult {
   double avg_reward_success = 0.0;    // Σ successful returns / max(successes, 1)
   double avg_reward_all = 0.0;        // Σ returns / episodes
   Interval wilson;                    // 95 % Wilson interval of the success rate
+  std::vector<std::string> routes;    // (episodes) route names if the protocol had a route_label, else empty
+};
+
+/// A route's count among the successful episodes ("left", "right", …), in first-seen order.
+struct RouteCount {
+  std::string route;
+  int successes = 0;
 };
 
 /// Runs the protocol on `env` with `policy`.
@@ -53,7 +65,12 @@ std::string episode_lines(const EvalResult& result);
 std::string summary_lines(const EvalResult& result);
 /// The Wilson line `mimic eval` adds: "Success rate 95% Wilson interval:  [low, high]".
 std::string wilson_line(const EvalResult& result);
-/// eval.json: success_rate, wilson_low, wilson_high, avg_reward_success, avg_reward_all, episodes, seed.
+/// The routes of the successful episodes with their counts (empty without routes).
+std::vector<RouteCount> success_routes(const EvalResult& result);
+/// "routes of successful episodes: left 40, right 45" (empty without routes).
+std::string routes_line(const EvalResult& result);
+/// eval.json: success_rate, wilson_low, wilson_high, avg_reward_success, avg_reward_all, episodes, seed,
+/// and with routes "success_routes": {route: count over successful episodes}.
 std::string eval_json(const EvalResult& result, std::uint64_t seed);
 
 }  // namespace mimic::learners

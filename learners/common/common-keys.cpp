@@ -46,7 +46,8 @@ void add_demos(std::vector<ConfigKey>& k) {
   k.push_back({"demo_expert_reset", T::text, "episode",
                "demonstrations: the expert starts once per 'episode' (the course) or afresh at every 'state' (Markovian actions)"});
   k.push_back({"expert_carry_over", T::boolean, "false",
-               "keep the expert's internal state across episodes (course quirk; default resets per episode)"});
+               "demonstrations: one expert runs through all episodes in order, never reset (the course's "
+               "WaypointController; default: reset per episode)"});
   k.push_back({"batch_size", T::integer, "32", "minibatch size (the last partial batch of an epoch is dropped)"});
 }
 
@@ -175,9 +176,8 @@ core::Expected<void> validate_config(const Config& c) {
   }
   if (c.has("demo_expert_reset") && c.text("demo_expert_reset") != "episode" && c.text("demo_expert_reset") != "state")
     return bad("demo_expert_reset", "must be one of: episode, state; got '" + c.text("demo_expert_reset") + "'");
-  if (c.has("expert_carry_over") && c.boolean("expert_carry_over"))
-    return core::make_error(ErrorCode::unsupported, "config key 'expert_carry_over' = true is not implemented yet "
-                                                    "(the expert is reset at the start of every path)");
+  if (c.has("expert_carry_over") && c.boolean("expert_carry_over") && c.text("demo_expert_reset") == "state")
+    return bad("expert_carry_over", "= true contradicts demo_expert_reset = state (an expert started afresh at every state)");
   if (c.has("num_trajs") && c.integer("num_trajs") <= 0) return bad("num_trajs", "must be positive");
   if (c.has("baseline_batch_size") && c.integer("baseline_batch_size") <= 0)
     return bad("baseline_batch_size", "must be positive");

@@ -25,12 +25,16 @@ struct RolloutOptions {
   bool label = false;                 // store the expert's action at every visited state (needs an expert)
   bool fresh_labels = false;          // label each state with a freshly started expert (begin_episode at that
                                       // state): a stateful tracker's label then depends on the state alone
+  bool expert_carry_over = false;     // the course's never-reset controller: one expert slot labels every
+                                      // episode in order, begin_episode only before the first (episodes then
+                                      // run one at a time; episode k keeps the start of slot k)
 };
 
 /// Runs `options.episodes` episodes. With a policy, it acts (and the expert labels / mixes in when
 /// asked); with policy == nullptr the expert acts alone (demonstrations). Every expert slot starts
 /// its episode with begin_episode, so stateful experts (waypoint controllers) reset per path and
-/// label every visited state exactly once, in order.
+/// label every visited state exactly once, in order; with expert_carry_over one slot's state runs on
+/// through all episodes instead.
 std::vector<Path> rollout(const envs::Env& env, policies::Policy* policy, envs::Expert* expert,
                           const RolloutOptions& options);
 
