@@ -12,9 +12,9 @@
 //   mimic ... --dataset course npz              0-9: 0.29 +- 0.09 (max 0.41)
 //   PyTorch, same loop, course npz              0-9: 0.28 +- 0.06   (bench/peers/bc_peer_seeds.py --data course)
 //   PyTorch, same loop, expert demos            0-9: 0.30 +- 0.08   (--data expert)
-//   PyTorch, the handout's own 2024 loop        0-9: 0.27 +- 0.09   (--batching handout; its seed-0 net, which
-//     prints the handout's trace, scores 0.27 over 2000 episodes; 0.31 without the logstd clamp)
-// 4 of 70 PyTorch runs (all variants) reach >= 0.44. The analytic expert's demos do worse (0-9: 0.24 +- 0.07).
+//   PyTorch, the handout's own 2024 loop        0-9: 0.25 +- 0.08   (--batching handout; its seed-0 net, which
+//     prints the handout's trace, scores 0.29 over 2000 episodes, --seeds 0 --episodes 2000)
+// 4 of 80 PyTorch runs (these and unclamped variants) reach >= 0.44. The analytic expert's demos do worse (0-9: 0.24 +- 0.07).
 TEST(LearningBc, DISABLED_ReacherGaussian579) {
   EXPECT_GE(learning::mean_over_seeds("main --env reacher --train behavior_cloning --policy gaussian", "bc-reacher").first, 0.44);
 }
