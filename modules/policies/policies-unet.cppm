@@ -172,11 +172,12 @@ void conv_bwd(T* dx, T* dw, T* db, const T* dout, const T* x, const T* w, int ba
 
 // Stride-1 Conv1d with odd k and padding k/2 (the residual blocks' and the final block's), one GEMM
 // per output position over its valid taps (policies-unet_conv.cpp). pk and dwk: (k·cin·cout) each.
+// The backward overwrites dx instead of adding when `overwrite_dx`.
 template <class T>
 void same_conv_fwd(T* out, const T* x, const T* w, const T* b, int batch, int len, int cin, int cout, int k, T* pk);
 template <class T>
 void same_conv_bwd(T* dx, T* dw, T* db, const T* dout, const T* x, const T* w, int batch, int len, int cin, int cout,
-                   int k, T* pk, T* dwk);
+                   int k, T* pk, T* dwk, bool overwrite_dx = false);
 
 // ConvTranspose1d, weight (cin, cout, k); out (B, (L−1)·stride − 2·pad + k, cout). scratch: (B·L, cout·k).
 template <class T>
@@ -186,12 +187,22 @@ template <class T>
 void convt_bwd(T* dx, T* dw, T* db, const T* dout, const T* x, const T* w, int batch, int len, int cin, int cout,
                int k, int stride, int pad, T* scratch);
 
-// GroupNorm over (B, L, C) with G groups of C/G channels; mean/rstd (B, G).
+// GroupNorm over (B, L, C) with G groups of C/G channels; mean/rstd (B, G). When `act` is non-null
+// the same pass also writes mish(y) to it (act_add: adds it), saving a pass over the activation.
+// gn_bwd overwrites dx instead of adding when `overwrite`.
 template <class T>
-void gn_fwd(T* y, T* mean, T* rstd, const T* x, const T* gamma, const T* beta, int batch, int len, int c, int g);
+void gn_fwd(T* y, T* mean, T* rstd, const T* x, const T* gamma, const T* beta, int batch, int len, int c, int g,
+            T* act = nullptr, bool act_add = false);
 template <class T>
 void gn_bwd(T* dx, T* dgamma, T* dbeta, const T* dy, const T* x, const T* mean, const T* rstd, const T* gamma,
-            int batch, int len, int c, int g);
+            int batch, int len, int c, int g, bool overwrite = false);
+
+// FiLM over (B, L, C): f = e[b, c]·a + e[b, C + c], e (B, 2C). The backward overwrites de and
+// dy = df·e[b, c]·mish'(y), the gradient through the Mish that produced a = mish(y) (dy may alias df).
+template <class T>
+void film_fwd(T* f, const T* a, const T* e, int batch, int len, int c);
+template <class T>
+void film_mish_bwd(T* dy, T* de, const T* df, const T* a, const T* y, const T* e, int batch, int len, int c);
 
 // y = mish(x); dx = dy·mish'(x) (overwrites; dx may alias dy).
 template <class T>

@@ -29,8 +29,9 @@ inline Taps taps(int t, int len, int k) {
 }
 
 // y[b, t, :] (+)= Σ_j x[b, t − p + j, :] · wt[j] over the valid taps, wt (k·ci x co) tap-major.
+// bias (co) or null is added to each position's rows right after its GEMM, while they are in cache.
 template <class T>
-void tap_gemm(T* y, const T* x, const T* wt, int batch, int len, int ci, int co, int k, T beta) {
+void tap_gemm(T* y, const T* x, const T* wt, int batch, int len, int ci, int co, int k, T beta, const T* bias) {
   const int p = k / 2;
   for (int t = 0; t < len; ++t) {
     const Taps r = taps(t, len, k);
@@ -38,6 +39,11 @@ void tap_gemm(T* y, const T* x, const T* wt, int batch, int len, int ci, int co,
     tensor::gemm(Trans::no, Trans::no, batch, co, (r.j1 - r.j0) * ci, T(1), a, len * ci,
                  wt + static_cast<std::size_t>(r.j0) * ci * co, co, beta, y + static_cast<std::size_t>(t) * co,
                  len * co);
+    if (bias == nullptr) continue;
+    for (int b = 0; b < batch; ++b) {
+      T* row = y + (static_cast<std::size_t>(b) * len + t) * co;
+      for (int j = 0; j < co; ++j) row[j] += bias[j];
+    }
   }
 }
 
@@ -50,16 +56,12 @@ void same_conv_fwd(T* out, const T* x, const T* w, const T* b, int batch, int le
       const T* src = w + (static_cast<std::size_t>(co) * cin + ci) * k;
       for (int j = 0; j < k; ++j) pk[(static_cast<std::size_t>(j) * cin + ci) * cout + co] = src[j];
     }
-  tap_gemm(out, x, pk, batch, len, cin, cout, k, T(0));
-  if (b == nullptr) return;
-  const std::size_t rows = static_cast<std::size_t>(batch) * len;
-  for (std::size_t r = 0; r < rows; ++r)
-    for (int j = 0; j < cout; ++j) out[r * cout + j] += b[j];
+  tap_gemm(out, x, pk, batch, len, cin, cout, k, T(0), b);
 }
 
 template <class T>
 void same_conv_bwd(T* dx, T* dw, T* db, const T* dout, const T* x, const T* w, int batch, int len, int cin, int cout,
-                   int k, T* pk, T* dwk) {
+                   int k, T* pk, T* dwk, bool overwrite_dx) {
   const int p = k / 2;
   const std::size_t rows = static_cast<std::size_t>(batch) * len, kc = static_cast<std::size_t>(k) * cin;
   if (db != nullptr)
@@ -86,12 +88,12 @@ void same_conv_bwd(T* dx, T* dw, T* db, const T* dout, const T* x, const T* w, i
       const T* src = w + (static_cast<std::size_t>(co) * cin + ci) * k;
       for (int j = 0; j < k; ++j) pk[(static_cast<std::size_t>(k - 1 - j) * cout + co) * cin + ci] = src[j];
     }
-  tap_gemm(dx, dout, pk, batch, len, cout, cin, k, T(1));
+  tap_gemm(dx, dout, pk, batch, len, cout, cin, k, overwrite_dx ? T(0) : T(1), static_cast<const T*>(nullptr));
 }
 
 #define MIMIC_UNET_CONV(T)                                                                                  \
   template void same_conv_fwd<T>(T*, const T*, const T*, const T*, int, int, int, int, int, T*);          \
-  template void same_conv_bwd<T>(T*, T*, T*, const T*, const T*, const T*, int, int, int, int, int, T*, T*);
+  template void same_conv_bwd<T>(T*, T*, T*, const T*, const T*, const T*, int, int, int, int, int, T*, T*, bool);
 MIMIC_UNET_CONV(float)
 MIMIC_UNET_CONV(double)
 #undef MIMIC_UNET_CONV

@@ -134,26 +134,17 @@ struct UnetGraphT<T>::Impl {
     const int L = k.len, co = k.cout, ci = k.cin, G = lay.config.groups;
     const std::size_t n = static_cast<std::size_t>(nb) * L * co;
     ops::same_conv_fwd(p(k.h1), p(in), w + rp.conv1.w, w + rp.conv1.b, nb, L, ci, co, rp.conv1.k, p(pk));
-    ops::gn_fwd(p(k.y1), p(k.m1), p(k.r1), p(k.h1), w + rp.gn1.w, w + rp.gn1.b, nb, L, co, G);
-    ops::mish_fwd(p(k.a1), p(k.y1), n);
+    ops::gn_fwd(p(k.y1), p(k.m1), p(k.r1), p(k.h1), w + rp.gn1.w, w + rp.gn1.b, nb, L, co, G, p(k.a1));
     // FiLM: e = Linear(Mish(cond)); the first `co` outputs scale, the next `co` shift (used as is).
     ops::linear_fwd(p(k.e), p(condm), w + rp.film.w, w + rp.film.b, nb, lay.cond_dim, 2 * co);
-    for (int b = 0; b < nb; ++b) {
-      const T* sc = p(k.e) + static_cast<std::size_t>(b) * 2 * co;
-      for (int t = 0; t < L; ++t) {
-        const std::size_t o = (static_cast<std::size_t>(b) * L + t) * co;
-        for (int j = 0; j < co; ++j) p(k.f)[o + j] = sc[j] * p(k.a1)[o + j] + sc[co + j];
-      }
-    }
+    ops::film_fwd(p(k.f), p(k.a1), p(k.e), nb, L, co);
     ops::same_conv_fwd(p(k.h2), p(k.f), w + rp.conv2.w, w + rp.conv2.b, nb, L, co, co, rp.conv2.k, p(pk));
-    ops::gn_fwd(p(k.y2), p(k.m2), p(k.r2), p(k.h2), w + rp.gn2.w, w + rp.gn2.b, nb, L, co, G);
     T* out = p(k.out);
     if (rp.res.out > 0)
       ops::conv_fwd(out, p(in), w + rp.res.w, w + rp.res.b, nb, L, ci, co, 1, 1, 0, p(sa));
     else
       std::memcpy(out, p(in), n * sizeof(T));
-    ops::mish_fwd(p(tmp1), p(k.y2), n);
-    for (std::size_t i = 0; i < n; ++i) out[i] += p(tmp1)[i];
+    ops::gn_fwd(p(k.y2), p(k.m2), p(k.r2), p(k.h2), w + rp.gn2.w, w + rp.gn2.b, nb, L, co, G, out, true);
   }
 
   void block_backward(const ResBlockParams& rp, Block& k, const T* w, T* gr, int nb) {
@@ -165,31 +156,14 @@ struct UnetGraphT<T>::Impl {
     T* d2 = p(tmp2);
     T* d3 = p(tmp3);
     ops::mish_bwd(d1, dout, p(k.y2), n);
-    std::fill(d2, d2 + n, T(0));
-    ops::gn_bwd(d2, gr + rp.gn2.w, gr + rp.gn2.b, d1, p(k.h2), p(k.m2), p(k.r2), w + rp.gn2.w, nb, L, co, G);
-    std::fill(d3, d3 + n, T(0));
+    ops::gn_bwd(d2, gr + rp.gn2.w, gr + rp.gn2.b, d1, p(k.h2), p(k.m2), p(k.r2), w + rp.gn2.w, nb, L, co, G, true);
     ops::same_conv_bwd(d3, gr + rp.conv2.w, gr + rp.conv2.b, d2, p(k.f), w + rp.conv2.w, nb, L, co, co, rp.conv2.k,
-                       p(pk), p(dwk));
+                       p(pk), p(dwk), true);
     T* dE = p(de);
-    for (int b = 0; b < nb; ++b) {
-      const T* sc = p(k.e) + static_cast<std::size_t>(b) * 2 * co;
-      T* ds = dE + static_cast<std::size_t>(b) * 2 * co;
-      for (int j = 0; j < 2 * co; ++j) ds[j] = T(0);
-      for (int t = 0; t < L; ++t) {
-        const std::size_t o = (static_cast<std::size_t>(b) * L + t) * co;
-        for (int j = 0; j < co; ++j) {
-          const T df = d3[o + j];
-          ds[j] += df * p(k.a1)[o + j];
-          ds[co + j] += df;
-          d1[o + j] = df * sc[j];
-        }
-      }
-    }
+    ops::film_mish_bwd(d1, dE, d3, p(k.a1), p(k.y1), p(k.e), nb, L, co);
     ops::linear_bwd(p(g_condm), gr + rp.film.w, gr + rp.film.b, dE, p(condm), w + rp.film.w, nb, lay.cond_dim,
                     2 * co);
-    ops::mish_bwd(d1, d1, p(k.y1), n);
-    std::fill(d2, d2 + n, T(0));
-    ops::gn_bwd(d2, gr + rp.gn1.w, gr + rp.gn1.b, d1, p(k.h1), p(k.m1), p(k.r1), w + rp.gn1.w, nb, L, co, G);
+    ops::gn_bwd(d2, gr + rp.gn1.w, gr + rp.gn1.b, d1, p(k.h1), p(k.m1), p(k.r1), w + rp.gn1.w, nb, L, co, G, true);
     ops::same_conv_bwd(dx, gr + rp.conv1.w, gr + rp.conv1.b, d2, p(k.in), w + rp.conv1.w, nb, L, ci, co, rp.conv1.k,
                        p(pk), p(dwk));
     if (rp.res.out > 0) {
@@ -310,8 +284,7 @@ void UnetGraphT<T>::forward(const T* w, const T* x, std::span<const std::int32_t
   const auto& fcp = m.lay.final_conv;
   ops::same_conv_fwd(m.p(m.fc), m.p(h), w + fcp.w, w + fcp.b, nb, len, d0, d0, fcp.k, m.p(m.pk));
   ops::gn_fwd(m.p(m.fy), m.p(m.fm), m.p(m.fr), m.p(m.fc), w + m.lay.final_gn.w, w + m.lay.final_gn.b, nb, len, d0,
-              c.groups);
-  ops::mish_fwd(m.p(m.fa), m.p(m.fy), static_cast<std::size_t>(nb) * len * d0);
+              c.groups, m.p(m.fa));
   m.fin_in = h;
   ops::conv_fwd(out, m.p(m.fa), w + m.lay.final_out.w, w + m.lay.final_out.b, nb, len, d0, A, 1, 1, 0, m.p(m.sa));
 }
@@ -343,9 +316,8 @@ void UnetGraphT<T>::backward(const T* w, T* gr, const T* dout, T* dx) {
   ops::conv_bwd(m.p(m.g_fa), gr + m.lay.final_out.w, gr + m.lay.final_out.b, dout, m.p(m.fa), w + m.lay.final_out.w,
                 nb, H, d0, A, 1, 1, 0, m.p(m.sa), m.p(m.sda));
   ops::mish_bwd(m.p(m.tmp1), m.p(m.g_fa), m.p(m.fy), B * H * d0);
-  zero(m.tmp2, B * H * d0);
   ops::gn_bwd(m.p(m.tmp2), gr + m.lay.final_gn.w, gr + m.lay.final_gn.b, m.p(m.tmp1), m.p(m.fc), m.p(m.fm),
-              m.p(m.fr), w + m.lay.final_gn.w, nb, H, d0, c.groups);
+              m.p(m.fr), w + m.lay.final_gn.w, nb, H, d0, c.groups, true);
   const auto& fcp = m.lay.final_conv;
   ops::same_conv_bwd(m.p(m.g_h_final), gr + fcp.w, gr + fcp.b, m.p(m.tmp2), m.p(m.fin_in), w + fcp.w, nb, H, d0, d0,
                      fcp.k, m.p(m.pk), m.p(m.dwk));

@@ -224,7 +224,8 @@ inline T group_sum(int len, int cg, F f) {
 }
 
 template <class T>
-void gn_fwd(T* y, T* mean, T* rstd, const T* x, const T* gamma, const T* beta, int batch, int len, int c, int g) {
+void gn_fwd(T* y, T* mean, T* rstd, const T* x, const T* gamma, const T* beta, int batch, int len, int c, int g,
+            T* act, bool act_add) {
   const int cg = c / g;
   const T inv_n = T(1) / static_cast<T>(cg * len);
   for (int b = 0; b < batch; ++b) {
@@ -244,7 +245,21 @@ void gn_fwd(T* y, T* mean, T* rstd, const T* x, const T* gamma, const T* beta, i
       const T* be = beta + gi * cg;
       for (int t = 0; t < len; ++t) {
         const std::size_t o = base + static_cast<std::size_t>(t) * c + gi * cg;
-        for (int j = 0; j < cg; ++j) y[o + j] = (x[o + j] - mu) * r * ga[j] + be[j];
+        if (act == nullptr) {
+          for (int j = 0; j < cg; ++j) y[o + j] = (x[o + j] - mu) * r * ga[j] + be[j];
+        } else if (act_add) {
+          for (int j = 0; j < cg; ++j) {
+            const T v = (x[o + j] - mu) * r * ga[j] + be[j];
+            y[o + j] = v;
+            act[o + j] += mish1(v);
+          }
+        } else {
+          for (int j = 0; j < cg; ++j) {
+            const T v = (x[o + j] - mu) * r * ga[j] + be[j];
+            y[o + j] = v;
+            act[o + j] = mish1(v);
+          }
+        }
       }
     }
   }
@@ -252,42 +267,77 @@ void gn_fwd(T* y, T* mean, T* rstd, const T* x, const T* gamma, const T* beta, i
 
 template <class T>
 void gn_bwd(T* dx, T* dgamma, T* dbeta, const T* dy, const T* x, const T* mean, const T* rstd, const T* gamma,
-            int batch, int len, int c, int g) {
+            int batch, int len, int c, int g, bool overwrite) {
   const int cg = c / g;
   const T inv_n = T(1) / static_cast<T>(cg * len);
   for (int b = 0; b < batch; ++b) {
     const std::size_t base = static_cast<std::size_t>(b) * len * c;
     for (int gi = 0; gi < g; ++gi) {
       const T mu = mean[b * g + gi], r = rstd[b * g + gi];
-      const T* ga = gamma + gi * cg;
-      T* dga = dgamma + gi * cg;
-      T* dbe = dbeta + gi * cg;
       const T* xg = x + base + gi * cg;
       const T* dg = dy + base + gi * cg;
-      for (int t = 0; t < len; ++t) {
-        const std::size_t o = static_cast<std::size_t>(t) * c;
-        for (int j = 0; j < cg; ++j) {
-          const T xh = (xg[o + j] - mu) * r;
-          dga[j] += dg[o + j] * xh;
-          dbe[j] += dg[o + j];
+      // One pass: per channel Σ_t dy and Σ_t dy·x̂ of this sample, which give dβ, dγ and (weighted
+      // by γ) the group sums Σ dx̂ and Σ dx̂·x̂, dx̂ = dy·γ.
+      T sum_d = 0, sum_dx = 0;
+      for (int j0 = 0; j0 < cg; j0 += kLanes) {
+        const int w = std::min(kLanes, cg - j0);
+        T sd[kLanes] = {}, sdx[kLanes] = {};
+        for (int t = 0; t < len; ++t) {
+          const std::size_t o = static_cast<std::size_t>(t) * c + j0;
+          for (int j = 0; j < w; ++j) {
+            const T d = dg[o + j];
+            sd[j] += d;
+            sdx[j] += d * ((xg[o + j] - mu) * r);
+          }
+        }
+        const int c0 = gi * cg + j0;
+        for (int j = 0; j < w; ++j) {
+          dbeta[c0 + j] += sd[j];
+          dgamma[c0 + j] += sdx[j];
+          sum_d += gamma[c0 + j] * sd[j];
+          sum_dx += gamma[c0 + j] * sdx[j];
         }
       }
       if (dx == nullptr) continue;
-      // Σ dx̂ and Σ dx̂·x̂ over the group, dx̂ = dy·γ.
-      const T md = group_sum<T>(len, cg, [&](int t, int j) { return dg[static_cast<std::size_t>(t) * c + j] * ga[j]; }) *
-                   inv_n;
-      const T mdx = group_sum<T>(len, cg, [&](int t, int j) {
-                      const std::size_t o = static_cast<std::size_t>(t) * c + j;
-                      return dg[o] * ga[j] * ((xg[o] - mu) * r);
-                    }) *
-                    inv_n;
+      const T md = sum_d * inv_n, mdx = sum_dx * inv_n;
+      const T* ga = gamma + gi * cg;
       T* dxg = dx + base + gi * cg;
       for (int t = 0; t < len; ++t) {
         const std::size_t o = static_cast<std::size_t>(t) * c;
-        for (int j = 0; j < cg; ++j) {
-          const T xh = (xg[o + j] - mu) * r;
-          dxg[o + j] += r * (dg[o + j] * ga[j] - md - xh * mdx);
+        if (overwrite) {
+          for (int j = 0; j < cg; ++j) dxg[o + j] = r * (dg[o + j] * ga[j] - md - (xg[o + j] - mu) * r * mdx);
+        } else {
+          for (int j = 0; j < cg; ++j) dxg[o + j] += r * (dg[o + j] * ga[j] - md - (xg[o + j] - mu) * r * mdx);
         }
+      }
+    }
+  }
+}
+
+template <class T>
+void film_fwd(T* f, const T* a, const T* e, int batch, int len, int c) {
+  for (int b = 0; b < batch; ++b) {
+    const T* sc = e + static_cast<std::size_t>(b) * 2 * c;
+    for (int t = 0; t < len; ++t) {
+      const std::size_t o = (static_cast<std::size_t>(b) * len + t) * c;
+      for (int j = 0; j < c; ++j) f[o + j] = sc[j] * a[o + j] + sc[c + j];
+    }
+  }
+}
+
+template <class T>
+void film_mish_bwd(T* dy, T* de, const T* df, const T* a, const T* y, const T* e, int batch, int len, int c) {
+  for (int b = 0; b < batch; ++b) {
+    const T* sc = e + static_cast<std::size_t>(b) * 2 * c;
+    T* ds = de + static_cast<std::size_t>(b) * 2 * c;
+    for (int j = 0; j < 2 * c; ++j) ds[j] = T(0);
+    for (int t = 0; t < len; ++t) {
+      const std::size_t o = (static_cast<std::size_t>(b) * len + t) * c;
+      for (int j = 0; j < c; ++j) {
+        const T g = df[o + j];
+        ds[j] += g * a[o + j];
+        ds[c + j] += g;
+        dy[o + j] = g * sc[j] * mish_grad1(y[o + j]);
       }
     }
   }
@@ -323,8 +373,10 @@ void mish_bwd(T* dx, const T* dy, const T* x, std::size_t n) {
   template void conv_bwd<T>(T*, T*, T*, const T*, const T*, const T*, int, int, int, int, int, int, int, T*, T*); \
   template void convt_fwd<T>(T*, const T*, const T*, const T*, int, int, int, int, int, int, int, T*);           \
   template void convt_bwd<T>(T*, T*, T*, const T*, const T*, const T*, int, int, int, int, int, int, int, T*);    \
-  template void gn_fwd<T>(T*, T*, T*, const T*, const T*, const T*, int, int, int, int);                         \
-  template void gn_bwd<T>(T*, T*, T*, const T*, const T*, const T*, const T*, const T*, int, int, int, int);      \
+  template void gn_fwd<T>(T*, T*, T*, const T*, const T*, const T*, int, int, int, int, T*, bool);               \
+  template void gn_bwd<T>(T*, T*, T*, const T*, const T*, const T*, const T*, const T*, int, int, int, int, bool); \
+  template void film_fwd<T>(T*, const T*, const T*, int, int, int);                                             \
+  template void film_mish_bwd<T>(T*, T*, const T*, const T*, const T*, const T*, int, int, int);                \
   template void mish_fwd<T>(T*, const T*, std::size_t);                                                          \
   template void mish_bwd<T>(T*, const T*, const T*, std::size_t);
 MIMIC_UNET_OPS(float)
