@@ -1,19 +1,41 @@
 module;
 #include <cstdint>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
+#include <map>
+#include <optional>
+#include <stdexcept>
+#include <span>
 #include <string>
 #include <system_error>
 #include <vector>
 module mimic.learners.diffusion;
 import mimic.core;
+import mimic.checkpoint;
 import mimic.envs.registry;
 import mimic.policies;
+import mimic.learners.common;
 
 namespace mimic::learners::diffusion {
 
 namespace {
+
+// Atomic small-file write (temp + rename), so a killed run never leaves half an eval.json.
+core::Expected<void> write_text_file(const std::string& path, const std::string& text) {
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
+    f << text;
+    if (!f.flush()) return core::make_error(core::ErrorCode::io, "cannot write " + tmp);
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) return core::make_error(core::ErrorCode::io, "cannot rename " + tmp + " to " + path + ": " + ec.message());
+  return {};
+}
 
 int bad(const std::string& message) {
   std::fprintf(stderr, "%s\n", message.c_str());
@@ -37,7 +59,24 @@ constexpr Key kKeys[] = {
     {"ema", "1 = evaluate and save the EMA weights"},
     {"action_horizon", "actions executed per sampled chunk before re-planning"},
     {"bf16", "1 = evaluate with bfloat16 weights (half the weight bytes per denoising step)"},
+    {"down_dims", "U-Net channels per level, e.g. 64,128,256 (the course's network: 256,512,1024)"},
+    {"embed_dim", "diffusion-step embedding size (the course's network: 256)"},
 };
+
+std::vector<int> int_list(const std::string& v) {
+  std::vector<int> out;
+  std::size_t start = 0;
+  while (start <= v.size()) {
+    const auto comma = v.find(',', start);
+    std::size_t used = 0;
+    const std::string item = v.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
+    out.push_back(std::stoi(item, &used));
+    if (used != item.size()) throw std::invalid_argument(item);
+    if (comma == std::string::npos) break;
+    start = comma + 1;
+  }
+  return out;
+}
 
 // Per-env defaults sized for ≤ 15 minutes on one core (training plus a 100-episode evaluation).
 void env_defaults(const std::string& env, RunOptions& o) {
@@ -68,6 +107,8 @@ core::Expected<void> apply_set(RunOptions& o, const std::string& kv) {
     else if (k == "ema") o.recipe.ema = std::stoi(v) != 0;
     else if (k == "bf16") o.bf16 = std::stoi(v) != 0;
     else if (k == "action_horizon") o.recipe.action_horizon = std::stoi(v);
+    else if (k == "down_dims") o.recipe.down_dims = int_list(v);
+    else if (k == "embed_dim") o.recipe.embed_dim = std::stoi(v);
     else {
       std::string valid;
       for (const auto& key : kKeys) valid += (valid.empty() ? "" : ", ") + std::string(key.name);
@@ -109,8 +150,16 @@ int run_cli(const CliArgs& a) {
   if (a.expert_episodes > 0) o.demo_episodes = a.expert_episodes;
   for (const auto& kv : a.sets)
     if (auto ok = apply_set(o, kv); !ok) return bad(ok.error().message);
+  // Horizons and network sizes from --set are checked before anything is written.
+  if (auto ok = policies::validate(spec_for(o.recipe, 1, 1)); !ok) return bad(ok.error().message);
   o.seed = a.seed;
-  o.out_dir = !a.out.empty() ? a.out : "runs/diffusion_" + o.env + "_" + recipe;
+  o.out_dir = !a.resume.empty() ? a.resume : !a.out.empty() ? a.out : "runs/diffusion_" + o.env + "_" + recipe;
+  // Snapshots for --resume (every --resume-every steps, else every 10 s); the snapshot of a
+  // resumed run is read and checked before anything is written.
+  Resume snapshots(o.out_dir, a.resume_every, a.command);
+  if (!a.resume.empty())
+    if (auto ok = snapshots.load(); !ok) return bad(ok.error().describe());
+  o.resume = &snapshots;
   std::error_code ec;
   std::filesystem::create_directories(o.out_dir, ec);
   if (ec) return bad("cannot create run folder " + o.out_dir + ": " + ec.message());
@@ -119,6 +168,12 @@ int run_cli(const CliArgs& a) {
   auto res = run(o, std::cout, std::cerr);
   std::cout.flush();
   if (!res) return bad(res.error().message);
+  snapshots.finish();
+  // eval.json like every other run (success rate with its Wilson interval); a finished run is
+  // recognised by it (--resume then says the run has finished).
+  const auto& ev = res->eval;
+  const auto summary = summarize(ev.returns, ev.success, std::vector<int>(ev.returns.size(), 0));
+  if (auto ok = write_text_file(o.out_dir + "/eval.json", eval_json(summary, o.seed)); !ok) return bad(ok.error().describe());
   if (!res->demo_routes.empty()) {
     int l = 0, rr = 0;
     for (std::size_t i = 0; i < res->eval.routes.size(); ++i)
@@ -131,21 +186,54 @@ int run_cli(const CliArgs& a) {
   return 0;
 }
 
-int eval_cli(const std::string& checkpoint, const std::string& env, int episodes, std::uint64_t seed,
-             const std::string& sampler, int sampling_steps) {
-  auto policy = load_policy(checkpoint);
-  if (!policy) return bad(policy.error().message);
-  if (env.empty()) return bad("eval: --env is required for a diffusion checkpoint");
-  auto e = envs::registry::make_env(env);
-  if (!e) return bad(e.error().message);
-  if ((*e)->spec().obs_dim != (*policy)->spec().obs_dim || (*e)->spec().act_dim != (*policy)->spec().act_dim)
-    return bad("checkpoint " + checkpoint + ": obs_dim/act_dim do not match env " + env);
-  auto s = policies::parse_sampler(sampler);
-  if (!s) return bad(s.error().message);
-  (*policy)->set_sampler(*s, sampling_steps);
-  const auto r = evaluate(**e, **policy, episodes, seed, env == "pointmaze-course", &std::cout);
-  print_summary(std::cout, r);
-  return 0;
+core::Expected<void> configure_sampling(policies::DiffusionPolicy& policy, const checkpoint::Checkpoint& ckpt,
+                                        const EvalSampling& f) {
+  auto meta = [&](const char* key) {
+    const auto it = ckpt.metadata.find(key);
+    return it == ckpt.metadata.end() ? std::string() : it->second;
+  };
+  const std::string name = !f.sampler.empty() ? f.sampler : !meta("eval_sampler").empty() ? meta("eval_sampler") : "ddpm";
+  auto kind = policies::parse_sampler(name);
+  if (!kind) return kind.error();
+  int steps = f.steps;
+  if (steps == 0 && !meta("eval_sampling_steps").empty()) steps = std::atoi(meta("eval_sampling_steps").c_str());
+  if (steps == 0) steps = 10;
+  const int t = policy.spec().num_train_steps;
+  if (steps < 1 || steps > t)
+    return core::make_error(core::ErrorCode::invalid_argument,
+                            "--sampling-steps " + std::to_string(steps) + " is outside 1.." + std::to_string(t));
+  policy.set_sampler(*kind, steps);
+  policy.set_bf16(f.bf16 || meta("eval_bf16") == "true");
+  return {};
+}
+
+EvalStreams final_eval_streams(std::uint64_t seed) {
+  // run(): evaluate(..., mix64(seed, 0xEEE)) resets the envs from that seed and samples episode i
+  // from Rng(mix64(that, 0xD1F)).split(i) (diffusion-run.cpp).
+  const std::uint64_t env_seed = core::mix64(seed, 0xEEE);
+  return {env_seed, core::mix64(env_seed, 0xD1F)};
+}
+
+std::map<std::string, std::string> checkpoint_metadata(const RunOptions& o) {
+  std::map<std::string, std::string> m = {
+      {"env", o.env},
+      {"recipe", o.recipe.name},
+      {"eval_episodes", std::to_string(o.eval_episodes)},
+      {"seed", std::to_string(o.seed)},
+      {"eval_sampler", std::string(policies::sampler_name(o.sampler))},
+      {"eval_sampling_steps", std::to_string(o.sampling_steps)},
+      {"eval_bf16", o.bf16 ? "true" : "false"},
+      {"eval_deterministic", "false"},
+      {"eval_success", "final_state"},
+  };
+  if (auto env = envs::registry::make_env(o.env); env && (*env)->spec().max_steps > 0)
+    m["episode_length"] = std::to_string((*env)->spec().max_steps);
+  return m;
+}
+
+core::Expected<void> save_run_policy(const std::string& path, const policies::DiffusionPolicy& policy,
+                                     std::span<const float> raw, const RunOptions& o) {
+  return checkpoint::write_checkpoint(path, policies::diffusion_to_checkpoint(policy, raw, checkpoint_metadata(o)));
 }
 
 }  // namespace mimic::learners::diffusion

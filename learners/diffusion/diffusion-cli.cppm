@@ -1,12 +1,19 @@
 module;
 #include <cstdint>
+#include <map>
+#include <span>
 #include <string>
 #include <vector>
 export module mimic.learners.diffusion:cli;
+import mimic.core;
+import mimic.checkpoint;
+import mimic.policies;
+import :run;
 
 // Entry points for the `mimic` executable: `mimic train --algo diffusion --policy diffusion`, the
-// handout alias `mimic main --env pointmaze --train diffusion --policy diffusion`, and evaluating a
-// saved diffusion checkpoint. Flags arrive parsed; these functions print and return exit codes.
+// handout alias `mimic main --env pointmaze --train diffusion --policy diffusion`, and what
+// `mimic eval` needs to evaluate a saved diffusion checkpoint like any other (its sampler flags and
+// the run's evaluation streams). Flags arrive parsed; run_cli prints and returns an exit code.
 export namespace mimic::learners::diffusion {
 
 /// Flags of a diffusion training command.
@@ -20,15 +27,46 @@ struct CliArgs {
   std::string out;                  // run folder ("" = runs/<name>)
   std::vector<std::string> sets;    // key=value overrides (see diffusion_config_keys)
   bool alias = false;               // invoked as the handout's `mimic main` command
+  std::string resume;               // --resume runs/NAME: continue from its resume.ckpt
+  int resume_every = 0;             // --resume-every N: a snapshot every N steps (0 = every 10 s)
+  std::vector<std::string> command; // the command line after `mimic` (recorded in the snapshot)
 };
 
 /// "key  default  meaning" lines for --help-config.
 std::string diffusion_config_keys();
 /// Trains and evaluates; handout lines and the summary on stdout, progress on stderr. Returns 0,
-/// or 2 with one line on stderr for bad input (unknown env, recipe, sampler or --set key).
+/// or 2 with one line on stderr for bad input (unknown env, recipe, sampler or --set key, a bad
+/// --resume).
 int run_cli(const CliArgs& args);
-/// Evaluates a saved diffusion checkpoint on `env` (or the one it was trained on when empty).
-int eval_cli(const std::string& checkpoint, const std::string& env, int episodes, std::uint64_t seed,
-             const std::string& sampler, int sampling_steps);
+
+/// `mimic eval`'s sampler flags for a diffusion checkpoint; empty / 0 = the run's choice.
+struct EvalSampling {
+  std::string sampler;  // "" | ddpm | ddim
+  int steps = 0;        // DDIM steps (0 = the run's, else 10)
+  bool bf16 = false;    // bfloat16 weights (or the run's choice)
+  /// True when any flag was given.
+  [[nodiscard]] bool given() const { return !sampler.empty() || steps != 0 || bf16; }
+};
+/// Sets the policy's sampler from the flags, falling back to the run's evaluation sampler recorded
+/// in the checkpoint metadata (eval_sampler, eval_sampling_steps, eval_bf16), else DDPM; a bad name
+/// or a step count outside 1..num_train_steps is ErrorCode::invalid_argument.
+core::Expected<void> configure_sampling(policies::DiffusionPolicy& policy, const checkpoint::Checkpoint& ckpt,
+                                        const EvalSampling& flags);
+
+/// The final evaluation's streams of a diffusion run with seed `seed`: run() resets the envs from
+/// env_seed and samples episode k from Rng(policy_seed).split(k), so `mimic eval --seed S` with
+/// these reproduces the run's summary lines.
+struct EvalStreams {
+  std::uint64_t env_seed = 0;
+  std::uint64_t policy_seed = 0;
+};
+EvalStreams final_eval_streams(std::uint64_t seed);
+
+/// Checkpoint metadata of a run: env, episode_length, eval_episodes, seed and the evaluation
+/// sampler, so `mimic eval|render --checkpoint` need no other flags.
+std::map<std::string, std::string> checkpoint_metadata(const RunOptions& options);
+/// save_policy with the run's checkpoint_metadata.
+core::Expected<void> save_run_policy(const std::string& path, const policies::DiffusionPolicy& policy,
+                                     std::span<const float> raw_weights, const RunOptions& options);
 
 }  // namespace mimic::learners::diffusion

@@ -197,7 +197,15 @@ core::Expected<RunResult> run(const RunOptions& o, std::ostream& out, std::ostre
   double epoch_sum = 0;
   std::int64_t epoch_n = 0;
   double best = -1;
-  for (std::int64_t s = 0; s < total; ++s) {
+  LoopState st;  // --resume: the loop's state at a snapshot (o.resume restores it, or leaves it fresh)
+  if (o.resume != nullptr) {
+    if (auto ok = o.resume->start(trainer, policy, st); !ok) return ok.error();
+    epoch_sum = st.epoch_sum;
+    epoch_n = st.epoch_n;
+    best = st.best;
+    result.final_loss = st.final_loss;
+  }
+  for (std::int64_t s = st.next; s < total; ++s) {
     const double loss = trainer.step(chunks);
     if (!std::isfinite(loss))
       return core::make_error(core::ErrorCode::numeric, "diffusion: non-finite loss at step " + std::to_string(s));
@@ -221,9 +229,13 @@ core::Expected<RunResult> run(const RunOptions& o, std::ostream& out, std::ostre
       if (pe.success_rate > best && !o.out_dir.empty()) {
         best = pe.success_rate;
         log << "New best success_rate: " << fixed(best, 4) << ". Saving checkpoint.\n";
-        if (auto ok = save_policy(o.out_dir + "/best.ckpt", eval_policy, policy.params().values()); !ok)
+        if (auto ok = save_run_policy(o.out_dir + "/best.ckpt", eval_policy, policy.params().values(), o); !ok)
           return ok.error();
       }
+    }
+    if (o.resume != nullptr) {
+      st = {s + 1, epoch_sum, epoch_n, best, result.final_loss};
+      if (auto ok = o.resume->after_step(trainer, policy, st, total); !ok) return ok.error();
     }
   }
   result.steps = trainer.steps();
@@ -237,7 +249,7 @@ core::Expected<RunResult> run(const RunOptions& o, std::ostream& out, std::ostre
   log << "evaluated " << o.eval_episodes << " episodes (" << result.eval.chunks << " chunks, "
       << result.eval.network_calls << " batched network calls) in " << result.eval_seconds << " s\n";
   if (!o.out_dir.empty())
-    if (auto ok = save_policy(o.out_dir + "/final.ckpt", eval_policy, policy.params().values()); !ok)
+    if (auto ok = save_run_policy(o.out_dir + "/final.ckpt", eval_policy, policy.params().values(), o); !ok)
       return ok.error();
   print_summary(out, result.eval);
   (void)info;

@@ -11,6 +11,7 @@ import mimic.envs.api;
 import mimic.policies;
 import :chunks;
 import :trainer;
+import :resume;
 
 // The collect → train → evaluate pipeline behind `mimic train --algo diffusion` and the handout's
 // `mimic main --env pointmaze --train diffusion --policy diffusion`.
@@ -30,6 +31,7 @@ struct RunOptions {
   std::string out_dir;              // runs/NAME; empty = nothing written
   bool print_tests = true;          // the course's per-episode "test k, success …, reward …" lines
   bool bf16 = false;                // evaluate with bfloat16 weights (UnetInfer's bf16 path)
+  Resume* resume = nullptr;         // --resume snapshots (diffusion-resume.cpp); null = none
 };
 
 /// Per-episode outcome of an evaluation.

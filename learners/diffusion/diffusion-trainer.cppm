@@ -70,6 +70,19 @@ class Trainer {
   /// Steps per epoch of `data` under this recipe's batching.
   [[nodiscard]] std::int64_t steps_per_epoch(const ChunkData& data) const;
 
+  /// --resume hook (diffusion-resume.cpp): every piece of mutable training state, by reference,
+  /// so a snapshot can save and restore it bitwise.
+  struct State {
+    core::Rng& rng;                         // batches, noise and timesteps
+    optim::Optimizer& optimizer;            // AdamW moments and t
+    optim::Ema* ema;                        // null without EMA
+    std::int64_t& steps;
+    std::vector<std::int64_t>& permutation; // the current epoch's order
+    std::int64_t& cursor;                   // next position in it
+  };
+  /// The mutable state (see State).
+  State state() { return {rng_, opt_, ema_ ? &*ema_ : nullptr, step_, perm_, cursor_}; }
+
  private:
   void next_batch(const ChunkData& data, int& batch);
   policies::DiffusionPolicy& policy_;

@@ -4,5 +4,6 @@
 export module mimic.learners.diffusion;
 export import :chunks;
 export import :trainer;
+export import :resume;
 export import :run;
 export import :cli;

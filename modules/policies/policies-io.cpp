@@ -37,6 +37,10 @@ core::Expected<void> read_norm(const checkpoint::Checkpoint& c, const std::strin
 }  // namespace
 
 checkpoint::Checkpoint to_checkpoint(const Policy& policy, const std::map<std::string, std::string>& metadata) {
+  if (policy.spec().kind == PolicyKind::diffusion) {
+    // Only DiffusionActor carries this kind (make_policy refuses it).
+    return diffusion_to_checkpoint(static_cast<const DiffusionActor&>(policy).diffusion(), {}, metadata);
+  }
   checkpoint::Checkpoint c;
   const auto& ps = policy.params();
   for (const auto& info : ps.infos()) {
@@ -52,6 +56,11 @@ checkpoint::Checkpoint to_checkpoint(const Policy& policy, const std::map<std::s
 }
 
 core::Expected<std::unique_ptr<Policy>> from_checkpoint(const checkpoint::Checkpoint& c) {
+  if (is_diffusion_checkpoint(c)) {
+    auto d = diffusion_from_checkpoint(c);
+    if (!d) return d.error();
+    return std::unique_ptr<Policy>(std::make_unique<DiffusionActor>(std::move(*d)));
+  }
   auto spec = spec_from_json(c.architecture);
   if (!spec) return spec.error();
   const auto arch = normalization_flags(c.architecture);

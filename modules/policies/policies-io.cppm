@@ -10,13 +10,14 @@ import :policy;
 
 export namespace mimic::policies {
 
-/// The policy as a checkpoint: parameters under the handouts' state_dict names (float32, PyTorch
+/// The policy as a checkpoint (a DiffusionActor's is diffusion_to_checkpoint's): parameters under the handouts' state_dict names (float32, PyTorch
 /// shapes), the architecture JSON (spec_to_json), and the normalisation statistics as tensors
 /// "obs.mean", "obs.std", "action.mean", "action.std". Optimiser and RNG sections stay empty.
 checkpoint::Checkpoint to_checkpoint(const Policy& policy, const std::map<std::string, std::string>& metadata = {});
 
 /// Rebuilds a policy from a checkpoint: architecture → make_policy, then every parameter by name
-/// with its shape checked; errors (ErrorCode::corrupt / mismatch) name the first bad entry.
+/// with its shape checked; errors (ErrorCode::corrupt / mismatch) name the first bad entry. A
+/// diffusion checkpoint (is_diffusion_checkpoint) comes back as a DiffusionActor.
 core::Expected<std::unique_ptr<Policy>> from_checkpoint(const checkpoint::Checkpoint& ckpt);
 
 /// Writes the policy atomically (temp file + rename); errors name the path.

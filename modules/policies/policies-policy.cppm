@@ -1,4 +1,5 @@
 module;
+#include <cstdint>
 #include <memory>
 #include <span>
 #include <vector>
@@ -27,10 +28,11 @@ class Policy {
 
   /// The architecture (and fixed statistics) this policy was built from.
   [[nodiscard]] const PolicySpec& spec() const { return spec_; }
-  /// Every trained parameter in one slab, under the handouts' state_dict names.
-  [[nodiscard]] nn::ParamSet& params() { return params_; }
+  /// Every trained parameter in one slab, under the handouts' state_dict names. Virtual so an
+  /// adaptor (DiffusionActor) can expose the slab of the network it wraps; one call per batch.
+  [[nodiscard]] virtual nn::ParamSet& params() { return params_; }
   /// Read-only parameters.
-  [[nodiscard]] const nn::ParamSet& params() const { return params_; }
+  [[nodiscard]] virtual const nn::ParamSet& params() const { return params_; }
 
   /// PyTorch default initialisation of every layer, in state_dict order.
   virtual void init(core::Rng& rng) = 0;
@@ -40,6 +42,25 @@ class Policy {
   /// deterministic mode ignores rngs. Non-finite network outputs propagate as NaN actions.
   virtual void act(std::span<const double> obs, int n, std::span<double> actions, ActMode mode,
                    std::span<core::Rng> rngs) = 0;
+
+  /// True when act() carries per-row state from call to call (the diffusion policy's observation
+  /// history and action-chunk queue). Callers must then keep row i bound to one env slot for the
+  /// whole episode (a fixed batch of n rows, finished rows stepped through act_active), and call
+  /// begin_episodes() whenever rows start episodes. Stateless policies (the default) need neither.
+  [[nodiscard]] virtual bool stateful() const { return false; }
+
+  /// Rows `rows` of an n-row batch start new episodes: a stateful policy forgets their history
+  /// (and a call with a different n starts all rows afresh). Stateless policies ignore it.
+  virtual void begin_episodes(int n, std::span<const int> rows) {
+    (void)n;
+    (void)rows;
+  }
+
+  /// act() on a fixed batch of n rows of which only those with active[i] != 0 act: the others get
+  /// zero actions, keep their state and do not touch rngs[i]. The default gathers the active rows
+  /// into one act() call (it allocates; stateless policies are better called with a dense batch).
+  virtual void act_active(std::span<const double> obs, int n, std::span<double> actions, ActMode mode,
+                          std::span<core::Rng> rngs, std::span<const std::uint8_t> active);
 
   /// log π(a|s) (n) in the policy's action space (after action normalisation when it is on).
   /// The deterministic MLP has no density and aborts (misuse).

@@ -21,6 +21,7 @@ std::string_view kind_name(PolicyKind kind) {
     case PolicyKind::mlp: return "mlp";
     case PolicyKind::gaussian: return "gaussian";
     case PolicyKind::autoregressive: return "autoregressive";
+    case PolicyKind::diffusion: return "diffusion";
   }
   return "?";
 }
@@ -113,6 +114,9 @@ std::string describe(const PolicySpec& s) {
     case PolicyKind::gaussian: text = "gaussian " + mlp(std::to_string(s.obs_dim), 2 * s.act_dim); break;
     case PolicyKind::autoregressive:
       text = "autoregressive " + std::to_string(s.act_dim) + " x " + mlp(std::to_string(s.obs_dim) + "+j", s.bins);
+      break;
+    case PolicyKind::diffusion:  // the architecture lives in the DiffusionSpec (describe(DiffusionSpec))
+      text = "diffusion (obs_dim " + std::to_string(s.obs_dim) + ", act_dim " + std::to_string(s.act_dim) + ")";
       break;
   }
   if (s.obs_norm.active()) text += ", obs normalised";
