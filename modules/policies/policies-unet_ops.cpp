@@ -9,12 +9,9 @@ module;
 module mimic.policies;
 import mimic.tensor;
 
-// Channels-last layer kernels of the U-Net. A convolution is one GEMM: the im2col matrix
-// A (B·Lout, cin·k) has column ci·k + j, which matches PyTorch's (cout, cin, k) weight layout,
-// so the same weights serve as Wᵀ in the forward pass and dW = doutᵀ·A needs no repacking.
+// Channels-last elementwise and normalisation kernels of the U-Net (GroupNorm, Mish, FiLM); the
+// GEMM-based layers are in policies-unet_conv.cpp.
 namespace mimic::policies::unet_ops {
-
-using tensor::Trans;
 
 namespace {
 
@@ -55,154 +52,7 @@ inline T mish_grad1(T x) {
   return x > T(20) ? T(1) : g;
 }
 
-template <class T>
-void im2col(T* a, const T* x, int batch, int len, int cin, int k, int stride, int pad, int lout) {
-  const int cols = cin * k;
-  for (int b = 0; b < batch; ++b) {
-    const T* xb = x + static_cast<std::size_t>(b) * len * cin;
-    for (int t = 0; t < lout; ++t) {
-      T* row = a + (static_cast<std::size_t>(b) * lout + t) * cols;
-      const int s0 = t * stride - pad;
-      for (int j = 0; j < k; ++j) {
-        const int s = s0 + j;
-        if (s < 0 || s >= len) {
-          for (int ci = 0; ci < cin; ++ci) row[ci * k + j] = T(0);
-        } else {
-          const T* src = xb + static_cast<std::size_t>(s) * cin;
-          for (int ci = 0; ci < cin; ++ci) row[ci * k + j] = src[ci];
-        }
-      }
-    }
-  }
-}
-
-template <class T>
-void col2im_add(T* dx, const T* da, int batch, int len, int cin, int k, int stride, int pad, int lout) {
-  const int cols = cin * k;
-  for (int b = 0; b < batch; ++b) {
-    T* xb = dx + static_cast<std::size_t>(b) * len * cin;
-    for (int t = 0; t < lout; ++t) {
-      const T* row = da + (static_cast<std::size_t>(b) * lout + t) * cols;
-      const int s0 = t * stride - pad;
-      for (int j = 0; j < k; ++j) {
-        const int s = s0 + j;
-        if (s < 0 || s >= len) continue;
-        T* dst = xb + static_cast<std::size_t>(s) * cin;
-        for (int ci = 0; ci < cin; ++ci) dst[ci] += row[ci * k + j];
-      }
-    }
-  }
-}
-
-template <class T>
-void add_bias_rows(T* out, const T* b, std::size_t rows, int n) {
-  if (b == nullptr) return;
-  for (std::size_t r = 0; r < rows; ++r)
-    for (int j = 0; j < n; ++j) out[r * n + j] += b[j];
-}
-
-template <class T>
-void col_sums_add(T* db, const T* d, std::size_t rows, int n) {
-  if (db == nullptr) return;
-  for (std::size_t r = 0; r < rows; ++r)
-    for (int j = 0; j < n; ++j) db[j] += d[r * n + j];
-}
-
 }  // namespace
-
-template <class T>
-void linear_fwd(T* out, const T* x, const T* w, const T* b, int n, int in, int out_dim) {
-  tensor::gemm(Trans::no, Trans::yes, n, out_dim, in, T(1), x, in, w, in, T(0), out, out_dim);
-  add_bias_rows(out, b, static_cast<std::size_t>(n), out_dim);
-}
-
-template <class T>
-void linear_bwd(T* dx, T* dw, T* db, const T* dout, const T* x, const T* w, int n, int in, int out_dim) {
-  tensor::gemm(Trans::yes, Trans::no, out_dim, in, n, T(1), dout, out_dim, x, in, T(1), dw, in);
-  col_sums_add(db, dout, static_cast<std::size_t>(n), out_dim);
-  if (dx != nullptr) tensor::gemm(Trans::no, Trans::no, n, in, out_dim, T(1), dout, out_dim, w, in, T(1), dx, in);
-}
-
-int conv_out_len(int len, int k, int stride, int pad) { return (len + 2 * pad - k) / stride + 1; }
-
-template <class T>
-void conv_fwd(T* out, const T* x, const T* w, const T* b, int batch, int len, int cin, int cout, int k, int stride,
-              int pad, T* scratch) {
-  const int lout = conv_out_len(len, k, stride, pad);
-  const int m = batch * lout, kk = cin * k;
-  const T* a = x;
-  if (!(k == 1 && stride == 1 && pad == 0)) {
-    im2col(scratch, x, batch, len, cin, k, stride, pad, lout);
-    a = scratch;
-  }
-  tensor::gemm(Trans::no, Trans::yes, m, cout, kk, T(1), a, kk, w, kk, T(0), out, cout);
-  add_bias_rows(out, b, static_cast<std::size_t>(m), cout);
-}
-
-template <class T>
-void conv_bwd(T* dx, T* dw, T* db, const T* dout, const T* x, const T* w, int batch, int len, int cin, int cout,
-              int k, int stride, int pad, T* scratch_a, T* scratch_da) {
-  const int lout = conv_out_len(len, k, stride, pad);
-  const int m = batch * lout, kk = cin * k;
-  const bool direct = k == 1 && stride == 1 && pad == 0;
-  const T* a = x;
-  if (!direct) {
-    im2col(scratch_a, x, batch, len, cin, k, stride, pad, lout);
-    a = scratch_a;
-  }
-  tensor::gemm(Trans::yes, Trans::no, cout, kk, m, T(1), dout, cout, a, kk, T(1), dw, kk);
-  col_sums_add(db, dout, static_cast<std::size_t>(m), cout);
-  if (dx == nullptr) return;
-  if (direct) {
-    tensor::gemm(Trans::no, Trans::no, m, kk, cout, T(1), dout, cout, w, kk, T(1), dx, kk);
-  } else {
-    tensor::gemm(Trans::no, Trans::no, m, kk, cout, T(1), dout, cout, w, kk, T(0), scratch_da, kk);
-    col2im_add(dx, scratch_da, batch, len, cin, k, stride, pad, lout);
-  }
-}
-
-template <class T>
-void convt_fwd(T* out, const T* x, const T* w, const T* b, int batch, int len, int cin, int cout, int k, int stride,
-               int pad, T* scratch) {
-  // Y (B·L, cout·k) = X · W, then every input position scatters its k taps: out[t·s − p + j] += Y[t, co, j].
-  const int lout = (len - 1) * stride - 2 * pad + k, m = batch * len, nk = cout * k;
-  tensor::gemm(Trans::no, Trans::no, m, nk, cin, T(1), x, cin, w, nk, T(0), scratch, nk);
-  for (int bb = 0; bb < batch; ++bb) {
-    T* ob = out + static_cast<std::size_t>(bb) * lout * cout;
-    for (int t = 0; t < lout; ++t)
-      for (int co = 0; co < cout; ++co) ob[static_cast<std::size_t>(t) * cout + co] = b ? b[co] : T(0);
-    for (int t = 0; t < len; ++t) {
-      const T* y = scratch + (static_cast<std::size_t>(bb) * len + t) * nk;
-      for (int j = 0; j < k; ++j) {
-        const int s = t * stride - pad + j;
-        if (s < 0 || s >= lout) continue;
-        T* dst = ob + static_cast<std::size_t>(s) * cout;
-        for (int co = 0; co < cout; ++co) dst[co] += y[co * k + j];
-      }
-    }
-  }
-}
-
-template <class T>
-void convt_bwd(T* dx, T* dw, T* db, const T* dout, const T* x, const T* w, int batch, int len, int cin, int cout,
-               int k, int stride, int pad, T* scratch) {
-  const int lout = (len - 1) * stride - 2 * pad + k, m = batch * len, nk = cout * k;
-  // dY[t, co, j] = dout[t·s − p + j, co] (zero outside): the gather that undoes the scatter.
-  for (int bb = 0; bb < batch; ++bb) {
-    const T* gb = dout + static_cast<std::size_t>(bb) * lout * cout;
-    for (int t = 0; t < len; ++t) {
-      T* y = scratch + (static_cast<std::size_t>(bb) * len + t) * nk;
-      for (int j = 0; j < k; ++j) {
-        const int s = t * stride - pad + j;
-        for (int co = 0; co < cout; ++co)
-          y[co * k + j] = (s < 0 || s >= lout) ? T(0) : gb[static_cast<std::size_t>(s) * cout + co];
-      }
-    }
-  }
-  tensor::gemm(Trans::yes, Trans::no, cin, nk, m, T(1), x, cin, scratch, nk, T(1), dw, nk);
-  col_sums_add(db, dout, static_cast<std::size_t>(batch) * lout, cout);
-  if (dx != nullptr) tensor::gemm(Trans::no, Trans::yes, m, cin, nk, T(1), scratch, nk, w, nk, T(1), dx, cin);
-}
 
 // GroupNorm in channels-last: a group is cg adjacent channels of every row t of a sample. Sums over
 // a group run as kLanes independent per-channel accumulators (a vectorisable loop; one serial
@@ -223,9 +73,123 @@ inline T group_sum(int len, int cg, F f) {
   return total;
 }
 
+// Up to kMaxC channels a sample is normalised row by row: per-channel sums over its rows (a
+// contiguous, vectorised loop over all channels), folded per group in channel order, then one
+// pass with per-channel mean, scale and shift. Wider layers take the per-group loops below.
+constexpr int kMaxC = 2048;
+
+template <class T>
+void gn_fwd_rows(T* y, T* mean, T* rstd, const T* x, const T* gamma, const T* beta, int batch, int len, int c, int g,
+                 T* act, bool act_add) {
+  const int cg = c / g;
+  const T inv_n = T(1) / static_cast<T>(cg * len);
+  alignas(64) T s[kMaxC], mu_c[kMaxC], sc[kMaxC];
+  for (int b = 0; b < batch; ++b) {
+    const T* xb = x + static_cast<std::size_t>(b) * len * c;
+    std::fill(s, s + c, T(0));
+    for (int t = 0; t < len; ++t)
+      for (int j = 0; j < c; ++j) s[j] += xb[static_cast<std::size_t>(t) * c + j];
+    for (int gi = 0; gi < g; ++gi) {
+      T tot = 0;
+      for (int j = 0; j < cg; ++j) tot += s[gi * cg + j];
+      for (int j = 0; j < cg; ++j) mu_c[gi * cg + j] = tot * inv_n;
+    }
+    // Two passes (mean, then centred squares) keep the biased variance accurate in float.
+    std::fill(s, s + c, T(0));
+    for (int t = 0; t < len; ++t)
+      for (int j = 0; j < c; ++j) {
+        const T d = xb[static_cast<std::size_t>(t) * c + j] - mu_c[j];
+        s[j] += d * d;
+      }
+    for (int gi = 0; gi < g; ++gi) {
+      T tot = 0;
+      for (int j = 0; j < cg; ++j) tot += s[gi * cg + j];
+      const T r = T(1) / std::sqrt(tot * inv_n + T(1e-5));
+      mean[b * g + gi] = mu_c[gi * cg];
+      rstd[b * g + gi] = r;
+      for (int j = 0; j < cg; ++j) sc[gi * cg + j] = r * gamma[gi * cg + j];
+    }
+    for (int t = 0; t < len; ++t) {
+      const std::size_t o = (static_cast<std::size_t>(b) * len + t) * c;
+      if (act == nullptr) {
+        for (int j = 0; j < c; ++j) y[o + j] = (x[o + j] - mu_c[j]) * sc[j] + beta[j];
+      } else if (act_add) {
+        for (int j = 0; j < c; ++j) {
+          const T v = (x[o + j] - mu_c[j]) * sc[j] + beta[j];
+          y[o + j] = v;
+          act[o + j] += mish1(v);
+        }
+      } else {
+        for (int j = 0; j < c; ++j) {
+          const T v = (x[o + j] - mu_c[j]) * sc[j] + beta[j];
+          y[o + j] = v;
+          act[o + j] = mish1(v);
+        }
+      }
+    }
+  }
+}
+
+template <class T>
+void gn_bwd_rows(T* dx, T* dgamma, T* dbeta, const T* dy, const T* x, const T* mean, const T* rstd, const T* gamma,
+                 int batch, int len, int c, int g, bool overwrite) {
+  const int cg = c / g;
+  const T inv_n = T(1) / static_cast<T>(cg * len);
+  alignas(64) T mu_c[kMaxC], r_c[kMaxC], sd[kMaxC], sdx[kMaxC];
+  for (int b = 0; b < batch; ++b) {
+    const std::size_t base = static_cast<std::size_t>(b) * len * c;
+    for (int gi = 0; gi < g; ++gi)
+      for (int j = 0; j < cg; ++j) {
+        mu_c[gi * cg + j] = mean[b * g + gi];
+        r_c[gi * cg + j] = rstd[b * g + gi];
+      }
+    std::fill(sd, sd + c, T(0));
+    std::fill(sdx, sdx + c, T(0));
+    // Per channel Σ_t dy and Σ_t dy·x̂: dβ, dγ, and (weighted by γ) the group sums of dx̂ = dy·γ.
+    for (int t = 0; t < len; ++t) {
+      const std::size_t o = base + static_cast<std::size_t>(t) * c;
+      for (int j = 0; j < c; ++j) {
+        const T d = dy[o + j];
+        sd[j] += d;
+        sdx[j] += d * ((x[o + j] - mu_c[j]) * r_c[j]);
+      }
+    }
+    for (int j = 0; j < c; ++j) {
+      dbeta[j] += sd[j];
+      dgamma[j] += sdx[j];
+    }
+    if (dx == nullptr) continue;
+    for (int gi = 0; gi < g; ++gi) {
+      T sum_d = 0, sum_dx = 0;
+      for (int j = gi * cg; j < (gi + 1) * cg; ++j) {
+        sum_d += gamma[j] * sd[j];
+        sum_dx += gamma[j] * sdx[j];
+      }
+      for (int j = gi * cg; j < (gi + 1) * cg; ++j) {  // the sums become per-channel means
+        sd[j] = sum_d * inv_n;
+        sdx[j] = sum_dx * inv_n;
+      }
+    }
+    for (int t = 0; t < len; ++t) {
+      const std::size_t o = base + static_cast<std::size_t>(t) * c;
+      if (overwrite) {
+        for (int j = 0; j < c; ++j)
+          dx[o + j] = r_c[j] * (dy[o + j] * gamma[j] - sd[j] - (x[o + j] - mu_c[j]) * r_c[j] * sdx[j]);
+      } else {
+        for (int j = 0; j < c; ++j)
+          dx[o + j] += r_c[j] * (dy[o + j] * gamma[j] - sd[j] - (x[o + j] - mu_c[j]) * r_c[j] * sdx[j]);
+      }
+    }
+  }
+}
+
 template <class T>
 void gn_fwd(T* y, T* mean, T* rstd, const T* x, const T* gamma, const T* beta, int batch, int len, int c, int g,
             T* act, bool act_add) {
+  if (c <= kMaxC) {
+    gn_fwd_rows(y, mean, rstd, x, gamma, beta, batch, len, c, g, act, act_add);
+    return;
+  }
   const int cg = c / g;
   const T inv_n = T(1) / static_cast<T>(cg * len);
   for (int b = 0; b < batch; ++b) {
@@ -268,6 +232,10 @@ void gn_fwd(T* y, T* mean, T* rstd, const T* x, const T* gamma, const T* beta, i
 template <class T>
 void gn_bwd(T* dx, T* dgamma, T* dbeta, const T* dy, const T* x, const T* mean, const T* rstd, const T* gamma,
             int batch, int len, int c, int g, bool overwrite) {
+  if (c <= kMaxC) {
+    gn_bwd_rows(dx, dgamma, dbeta, dy, x, mean, rstd, gamma, batch, len, c, g, overwrite);
+    return;
+  }
   const int cg = c / g;
   const T inv_n = T(1) / static_cast<T>(cg * len);
   for (int b = 0; b < batch; ++b) {
@@ -367,12 +335,6 @@ void mish_bwd(T* dx, const T* dy, const T* x, std::size_t n) {
 }
 
 #define MIMIC_UNET_OPS(T)                                                                                        \
-  template void linear_fwd<T>(T*, const T*, const T*, const T*, int, int, int);                                  \
-  template void linear_bwd<T>(T*, T*, T*, const T*, const T*, const T*, int, int, int);                          \
-  template void conv_fwd<T>(T*, const T*, const T*, const T*, int, int, int, int, int, int, int, T*);            \
-  template void conv_bwd<T>(T*, T*, T*, const T*, const T*, const T*, int, int, int, int, int, int, int, T*, T*); \
-  template void convt_fwd<T>(T*, const T*, const T*, const T*, int, int, int, int, int, int, int, T*);           \
-  template void convt_bwd<T>(T*, T*, T*, const T*, const T*, const T*, int, int, int, int, int, int, int, T*);    \
   template void gn_fwd<T>(T*, T*, T*, const T*, const T*, const T*, int, int, int, int, T*, bool);               \
   template void gn_bwd<T>(T*, T*, T*, const T*, const T*, const T*, const T*, const T*, int, int, int, int, bool); \
   template void film_fwd<T>(T*, const T*, const T*, int, int, int);                                             \
