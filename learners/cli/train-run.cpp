@@ -217,6 +217,7 @@ int run_plan(const L::RunPlan& plan, const TrainFlags& f) {
       ro.env_seed = stream(seed, kDemoEnv);
       ro.expert_seed = stream(seed, kDemoExpert);
       ro.fresh_labels = c.text("demo_expert_reset") == "state";
+      ro.expert_carry_over = c.boolean("expert_carry_over");
       if (ro.episodes <= 0) return fail(make_error(ErrorCode::invalid_argument, "expert_episodes must be positive without --dataset"));
       const auto paths = L::rollout(env, nullptr, expert.get(), ro);
       for (const auto& p : paths) demos.append(p);
@@ -400,6 +401,8 @@ int run_plan(const L::RunPlan& plan, const TrainFlags& f) {
   final_protocol.episodes = static_cast<int>(c.integer("eval_episodes"));
   final_protocol.env_seed = stream(seed, kEvalEnv);
   final_protocol.policy_seed = stream(seed, kEvalPolicy);
+  // Envs with routes (pointmaze-course) report the route split of the successful episodes.
+  if (auto info = reg::env_info(plan.env); info) final_protocol.route_label = info->route_label;
   const auto result = L::evaluate(env, policy, final_protocol);
   run.metric(mon.last_good_epoch < 0 ? 0 : -1, -1, std::nan(""), result);
   if (auto ok = run.flush_metrics(); !ok) return fail(ok.error());
@@ -412,6 +415,7 @@ int run_plan(const L::RunPlan& plan, const TrainFlags& f) {
   std::fputs(L::episode_lines(result).c_str(), stdout);
   std::fputs(L::summary_lines(result).c_str(), stdout);
   std::fflush(stdout);
+  std::fputs(L::routes_line(result).c_str(), stderr);
   std::error_code gone;  // the snapshot is stale once the run has finished (--resume then says so)
   std::filesystem::remove(run.path(R::kFileName), gone);
   std::fprintf(stderr, "run folder: %s (total %.2f s)\n", run.dir.c_str(),
