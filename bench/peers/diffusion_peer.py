@@ -9,6 +9,7 @@ import argparse
 import json
 import math
 import os
+import re
 import subprocess
 import sys
 import time
@@ -130,7 +131,9 @@ def timed(step, min_time, warmup=2):
             return n / dt
 
 
-def torch_workloads(min_time):
+def torch_workloads(min_time, only=None):
+    """`only`: a compiled regex; workloads whose name it does not match are skipped."""
+    want = (lambda name: True) if only is None else (lambda name: only.search(name) is not None)
     torch.set_num_threads(1)
     torch.manual_seed(0)
     net = Unet(ACT, TO * OBS)
@@ -139,9 +142,12 @@ def torch_workloads(min_time):
     with torch.no_grad():
         for b in (1, 64):
             x, c = torch.randn(b, TP, ACT), torch.randn(b, TO * OBS)
-            res[f"unet_forward/{b}"] = b * timed(lambda: net(x, torch.tensor([50]), c), min_time)
-            res[f"ddpm_chunk/{b}"] = b * timed(lambda: ddpm_sample(net, c, betas, abar), min_time, warmup=1)
-            res[f"ddim_chunk/10/{b}"] = b * timed(lambda: ddim_sample(net, c, abar), min_time, warmup=1)
+            if want(f"unet_forward/{b}"):
+                res[f"unet_forward/{b}"] = b * timed(lambda: net(x, torch.tensor([50]), c), min_time)
+            if want(f"ddpm_chunk/{b}"):
+                res[f"ddpm_chunk/{b}"] = b * timed(lambda: ddpm_sample(net, c, betas, abar), min_time, warmup=1)
+            if want(f"ddim_chunk/10/{b}"):
+                res[f"ddim_chunk/10/{b}"] = b * timed(lambda: ddim_sample(net, c, abar), min_time, warmup=1)
     n, bs = 2000, 256
     obs, act = torch.randn(n, TO * OBS), torch.randn(n, TP, ACT)
     opt = torch.optim.AdamW(net.parameters(), lr=1e-4, betas=(0.95, 0.999), weight_decay=1e-6)
@@ -167,12 +173,15 @@ def torch_workloads(min_time):
             for e, p in zip(ema, net.parameters()):
                 e.sub_((1 - d) * (e - p))
 
-    res["diffusion_train_step/256"] = bs * timed(train_step, min_time)
+    if want("diffusion_train_step/256"):
+        res["diffusion_train_step/256"] = bs * timed(train_step, min_time)
     return res, torch.__version__, sum(p.numel() for p in net.parameters())
 
 
-def mimic_workloads(bench, min_time):
+def mimic_workloads(bench, min_time, only=None):
     cmd = [bench, "--benchmark_format=json", f"--benchmark_min_time={min_time}"]
+    if only is not None:
+        cmd.append(f"--benchmark_filter={only.pattern}")
     data = json.loads(subprocess.run(cmd, capture_output=True, text=True, check=True).stdout)
     return {b["name"]: b["items_per_second"] for b in data["benchmarks"] if "items_per_second" in b}
 
@@ -186,15 +195,18 @@ def main():
     ap.add_argument("--bench", default="build/bench/diffusion/diffusion_bench", help="diffusion_bench binary")
     ap.add_argument("--min-time", type=float, default=2.0, help="CPU seconds per workload, each side")
     ap.add_argument("--repeat", type=int, default=1, help="alternating runs per side; the best rate is kept")
+    ap.add_argument("--filter", default=None,
+                    help="regex: only the workloads it matches, on both sides (e.g. diffusion_train_step)")
     args = ap.parse_args()
+    only = re.compile(args.filter) if args.filter else None
     if not os.access(args.bench, os.X_OK):
         sys.exit(f"diffusion_peer: {args.bench}: not an executable diffusion_bench (build it first)")
     mimic, peer = {}, {}
     for _ in range(max(1, args.repeat)):
-        for dst, src in ((mimic, mimic_workloads(args.bench, args.min_time)),):
+        for dst, src in ((mimic, mimic_workloads(args.bench, args.min_time, only)),):
             for k, v in src.items():
                 dst[k] = max(v, dst.get(k, 0.0))
-        t, version, nparams = torch_workloads(args.min_time)
+        t, version, nparams = torch_workloads(args.min_time, only)
         for k, v in t.items():
             peer[k] = max(v, peer.get(k, 0.0))
     print(f"# PyTorch {version}, torch.set_num_threads(1), {nparams:,} parameters; items per CPU second; "
