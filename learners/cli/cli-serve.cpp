@@ -41,7 +41,7 @@ std::string read_numbers(const json& request, const char* key, std::size_t size,
   return "";
 }
 
-constexpr std::string_view kCommands = "spec, reset, step, get_state, set_state, expert, close";
+constexpr std::string_view kCommands = "spec, reset, step, get_state, set_state, expert, policy, close";
 
 }  // namespace
 
@@ -50,6 +50,7 @@ ServeSession::ServeSession(ServeTarget target) : target_(std::move(target)) {
   data_ = target_.env->make_data(1);
   action_.assign(static_cast<std::size_t>(target_.env->spec().act_dim), 0.0);
   if (target_.expert) target_.expert->prepare(1, target_.expert_seed);
+  if (target_.policy) target_.policy->prepare(1, target_.expert_seed);
 }
 
 std::string ServeSession::handle(std::string_view line) {
@@ -77,7 +78,9 @@ std::string ServeSession::handle(std::string_view line) {
         .field_int("nv", spec.nv)
         .field_number("dt", spec.dt)
         .field_bool("has_goal", target_.goal_offset >= 0)
-        .field_bool("has_expert", target_.expert != nullptr);
+        .field_bool("has_expert", target_.expert != nullptr)
+        .field_bool("has_policy", target_.policy != nullptr);
+    if (target_.policy) reply.field_string("policy", target_.policy_name);
     return reply.str();
   }
   if (cmd == "reset") {
@@ -89,12 +92,14 @@ std::string ServeSession::handle(std::string_view line) {
       const auto seed = seed_it->get<std::uint64_t>();
       env.reset(data_, seed);
       if (target_.expert) target_.expert->prepare(1, seed);
+      if (target_.policy) target_.policy->prepare(1, seed);
     } else {
       // No seed: the next episode of the current stream (Gymnasium's reset() without a seed).
       env.reset_env(data_, 0);
     }
     started_ = true;
     if (target_.expert) target_.expert->begin_episode(0, env.obs(data_, 0));
+    if (target_.policy) target_.policy->begin_episode(0, env.obs(data_, 0));
     return JsonLine().field_bool("ok", true).field_array("obs", env.obs(data_, 0)).str();
   }
   if (cmd == "step") {
@@ -150,12 +155,19 @@ std::string ServeSession::handle(std::string_view line) {
     started_ = true;
     // A waypoint expert plans from where it starts, so a moved state is a fresh start for it.
     if (target_.expert) target_.expert->begin_episode(0, env.obs(data_, 0));
+    if (target_.policy) target_.policy->begin_episode(0, env.obs(data_, 0));  // a moved state is a new history
     return JsonLine().field_bool("ok", true).field_array("obs", env.obs(data_, 0)).str();
   }
   if (cmd == "expert") {
     if (!target_.expert) return error_reply(target_.no_expert_reason);
     if (!started_) return error_reply("expert before reset: send {\"cmd\":\"reset\"} first");
     target_.expert->act(0, env.obs(data_, 0), action_);
+    return JsonLine().field_bool("ok", true).field_array("action", action_).str();
+  }
+  if (cmd == "policy") {
+    if (!target_.policy) return error_reply("no policy: start mimic serve with --checkpoint C");
+    if (!started_) return error_reply("policy before reset: send {\"cmd\":\"reset\"} first");
+    target_.policy->act(0, env.obs(data_, 0), action_);
     return JsonLine().field_bool("ok", true).field_array("action", action_).str();
   }
   if (cmd == "close") {

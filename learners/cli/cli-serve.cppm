@@ -18,10 +18,16 @@ struct ServeTarget {
   std::string no_expert_reason;          // why there is no expert (shown in the error reply)
   int goal_offset = -1;                  // index of the goal [x, y] in EnvData::aux, -1 without a goal
   std::uint64_t expert_seed = 0;         // seeds the expert until the first seeded reset
+  // --checkpoint: a trained policy (any kind, diffusion too) behind the "policy" command, driven
+  // through the Expert interface (prepare on seeded resets, begin_episode on every reset and
+  // set_state, so a stateful policy starts each episode afresh). May be null.
+  std::unique_ptr<envs::Expert> policy;
+  std::string policy_name;               // shown in "spec" ("" without a policy)
 };
 
 /// The JSON-lines step protocol (README "mimic serve"): one request object per line, exactly
 /// one reply object per request. Errors never end the session; they become {"ok":false,...}.
+/// "policy" replies the loaded policy's action for the current observation (like "expert").
 class ServeSession {
  public:
   /// Takes ownership of the env and expert.

@@ -1,5 +1,7 @@
-// `mimic eval --checkpoint C [--episodes 100] [--deterministic|--stochastic] [--seed S]`: the course
-// evaluation protocol on a saved policy, with the 95 % Wilson interval of the success rate.
+// `mimic eval --checkpoint C [--episodes 100] [--deterministic|--stochastic] [--seed S]
+// [--sampler ddpm|ddim] [--sampling-steps K]`: the course evaluation protocol on a saved policy of
+// any kind (diffusion checkpoints too, through policies::DiffusionActor), with the 95 % Wilson
+// interval of the success rate.
 #include "parse_args.h"
 
 #include <cstdint>
@@ -11,6 +13,7 @@ import mimic.envs.api;
 import mimic.envs.registry;
 import mimic.policies;
 import mimic.learners.common;
+import mimic.learners.diffusion;
 import mimic.learners.cli;
 
 namespace {
@@ -19,6 +22,7 @@ namespace cli = mimic::learners::cli;
 namespace L = mimic::learners;
 namespace pol = mimic::policies;
 namespace reg = mimic::envs::registry;
+namespace diff = mimic::learners::diffusion;
 
 std::string meta(const mimic::checkpoint::Checkpoint& c, const std::string& key) {
   const auto it = c.metadata.find(key);
@@ -39,6 +43,10 @@ int run(int argc, char** argv) {
   app.add_option("--env", env_name, "env to evaluate in (default: the one the policy was trained on)");
   app.add_option("--episode-length", length, "step cap (default: the run's)");
   app.add_flag("--quiet", quiet, "omit the per-episode 'test k' lines");
+  diff::EvalSampling sampling;
+  app.add_option("--sampler", sampling.sampler, "diffusion checkpoints: ddpm | ddim (default: the run's evaluation sampler)");
+  app.add_option("--sampling-steps", sampling.steps, "diffusion checkpoints: DDIM steps (default: the run's, else 10)");
+  app.add_flag("--bf16", sampling.bf16, "diffusion checkpoints: denoise with bfloat16 weights");
   if (auto code = mimic_cli::parse_args(app, argc, argv)) return *code;
   if (deterministic && stochastic) {
     return cli::report(core::make_error(core::ErrorCode::invalid_argument, "--deterministic and --stochastic exclude each other"));
@@ -47,6 +55,16 @@ int run(int argc, char** argv) {
   if (!ckpt) return cli::report(ckpt.error());
   auto policy = pol::from_checkpoint(*ckpt);
   if (!policy) return cli::report(policy.error().with_context("checkpoint " + path));
+  const bool diffusion = (*policy)->spec().kind == pol::PolicyKind::diffusion;
+  if (diffusion) {
+    if (auto ok = diff::configure_sampling(static_cast<pol::DiffusionActor&>(**policy).diffusion(), *ckpt, sampling); !ok)
+      return cli::report(ok.error().with_context("checkpoint " + path));
+  } else if (sampling.given()) {
+    return cli::report(core::make_error(core::ErrorCode::invalid_argument,
+                                        "--sampler, --sampling-steps and --bf16 apply to diffusion checkpoints only; " +
+                                            path + " holds a " + std::string(pol::kind_name((*policy)->spec().kind)) +
+                                            " policy"));
+  }
   if (env_name.empty()) env_name = meta(*ckpt, "env");
   if (env_name.empty()) {
     return cli::report(core::make_error(core::ErrorCode::invalid_argument, "checkpoint " + path + ": names no env; pass --env"));
@@ -69,9 +87,15 @@ int run(int argc, char** argv) {
   }
   p.deterministic = deterministic || (!stochastic && meta(*ckpt, "eval_deterministic") == "true");
   p.rule = meta(*ckpt, "eval_success") == "survived" ? L::SuccessRule::survived : L::SuccessRule::final_state;
-  // The same streams `mimic train` uses for its final evaluation (kEvalEnv = 5, kEvalPolicy = 6).
+  // The same streams `mimic train` uses for its final evaluation (kEvalEnv = 5, kEvalPolicy = 6;
+  // a diffusion run's are its own), so the run's seed reproduces its final summary.
   p.env_seed = core::mix64(static_cast<std::uint64_t>(seed), 5);
   p.policy_seed = core::mix64(static_cast<std::uint64_t>(seed), 6);
+  if (diffusion) {
+    const auto streams = diff::final_eval_streams(static_cast<std::uint64_t>(seed));
+    p.env_seed = streams.env_seed;
+    p.policy_seed = streams.policy_seed;
+  }
   const auto r = L::evaluate(**env, **policy, p);
   if (!quiet) std::fputs(L::episode_lines(r).c_str(), stdout);
   std::fputs(L::summary_lines(r).c_str(), stdout);

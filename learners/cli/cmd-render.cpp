@@ -15,6 +15,7 @@ import mimic.policies;
 import mimic.envs.api;
 import mimic.envs.registry;
 import mimic.envs.render;
+import mimic.learners.diffusion;
 import mimic.learners.cli;
 
 namespace {
@@ -29,7 +30,11 @@ class PolicyActor final : public envs::Expert {
  public:
   PolicyActor(std::unique_ptr<pol::Policy> policy, pol::ActMode mode) : policy_(std::move(policy)), mode_(mode) {}
   void prepare(int, std::uint64_t seed) override { rng_ = {core::Rng(core::mix64(seed, 0x706f6c696379ull))}; }  // "policy"
-  void begin_episode(int, std::span<const double>) override {}
+  // A stateful policy (diffusion: observation history, action chunk) starts every episode afresh.
+  void begin_episode(int, std::span<const double>) override {
+    const int row = 0;
+    policy_->begin_episodes(1, std::span<const int>(&row, 1));
+  }
   void act(int, std::span<const double> obs, std::span<double> action) override {
     policy_->act(obs, 1, action, mode_, rng_);
   }
@@ -67,6 +72,10 @@ int run(int argc, char** argv) {
   app.add_option("--out", out, "output: FILE.mp4, FILE.gif, or DIR/ for frame_000000.png, ...")->required();
   app.add_option("--size", size, "frame width and height in pixels, even, >= 480 recommended (default 480)");
   app.add_option("--fps", fps, "frames per second (default 0 = the env's render_fps)");
+  mimic::learners::diffusion::EvalSampling sampling;
+  app.add_option("--sampler", sampling.sampler, "diffusion checkpoints: ddpm | ddim (default: the run's evaluation sampler)");
+  app.add_option("--sampling-steps", sampling.steps, "diffusion checkpoints: DDIM steps (default: the run's, else 10)");
+  app.add_flag("--bf16", sampling.bf16, "diffusion checkpoints: denoise with bfloat16 weights");
   if (auto code = mimic_cli::parse_args(app, argc, argv)) return *code;
 
   auto format = render::format_for_path(out);
@@ -80,6 +89,13 @@ int run(int argc, char** argv) {
     if (!ckpt) return cli::report(ckpt.error());
     auto policy = pol::from_checkpoint(*ckpt);
     if (!policy) return cli::report(policy.error().with_context("checkpoint " + checkpoint));
+    if ((*policy)->spec().kind == pol::PolicyKind::diffusion) {
+      auto& dp = static_cast<pol::DiffusionActor&>(**policy).diffusion();
+      if (auto ok = mimic::learners::diffusion::configure_sampling(dp, *ckpt, sampling); !ok)
+        return cli::report(ok.error().with_context("checkpoint " + checkpoint));
+    } else if (sampling.given()) {
+      return bad("--sampler, --sampling-steps and --bf16 apply to diffusion checkpoints only");
+    }
     if (flags.env.empty()) flags.env = metadata(*ckpt, "env");
     if (flags.env.empty()) return bad("checkpoint " + checkpoint + ": names no env; pass --env");
     if (flags.max_steps == 0) {
@@ -88,8 +104,8 @@ int run(int argc, char** argv) {
     }
     const bool det = deterministic || (!stochastic && metadata(*ckpt, "eval_deterministic") == "true");
     policy_actor = std::make_unique<PolicyActor>(std::move(*policy), det ? pol::ActMode::deterministic : pol::ActMode::sample);
-  } else if (deterministic || stochastic) {
-    return bad("--deterministic and --stochastic need --checkpoint");
+  } else if (deterministic || stochastic || sampling.given()) {
+    return bad("--deterministic, --stochastic, --sampler, --sampling-steps and --bf16 need --checkpoint");
   }
   if (flags.env.empty()) return bad("--env is required (or --checkpoint naming one)");
   auto setup = cli::build_env(flags, flags.expert);

@@ -26,5 +26,5 @@ if(Python3_Interpreter_FOUND)
 endif()
 
 # export / plot / sweep / resume through the built binary (their own executable).
-mimic_test(NAME test_learners_cli_extras SOURCES test_cli_export.cpp test_cli_plot.cpp test_cli_sweep.cpp test_cli_resume.cpp DEPS mimic.checkpoint mimic.core)
+mimic_test(NAME test_learners_cli_extras SOURCES test_cli_export.cpp test_cli_plot.cpp test_cli_sweep.cpp test_cli_resume.cpp test_cli_diffusion.cpp DEPS mimic.checkpoint mimic.core)
 add_dependencies(test_learners_cli_extras mimic)

@@ -1,6 +1,6 @@
 // `--resume runs/NAME`: a run killed with SIGKILL at a random point (after a random progress line,
 // while it keeps training) and resumed ends bitwise equal to the same run never interrupted —
-// weights, metrics.csv, eval.json and the summary lines — for BC, DAgger and REINFORCE.
+// weights, metrics.csv, eval.json and the summary lines — for BC, DAgger, REINFORCE and diffusion.
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <spawn.h>
@@ -58,7 +58,8 @@ bool run_and_kill(const std::vector<std::string>& args, const std::string& marke
 
 std::string summary(const std::string& out) { return out.substr(out.find("Success rate:")); }
 
-void check_resume(const std::string& name, std::vector<std::string> args, const std::string& marker, int lo, int hi) {
+void check_resume(const std::string& name, std::vector<std::string> args, const std::string& marker, int lo, int hi,
+                  const std::string& every = "1") {
   std::mt19937 gen(std::random_device{}());
   const int kill_after = std::uniform_int_distribution<int>(lo, hi)(gen);
   SCOPED_TRACE(name + ": killed after progress line " + std::to_string(kill_after));
@@ -66,7 +67,7 @@ void check_resume(const std::string& name, std::vector<std::string> args, const 
   const auto whole = extras::scratch() / (name + "-whole");
   auto with_out = [&](const fs::path& dir, bool snapshots) {
     auto a = args;
-    if (snapshots) a.insert(a.end(), {"--resume-every", "1"});
+    if (snapshots) a.insert(a.end(), {"--resume-every", every});
     a.insert(a.end(), {"--out", dir.string()});
     return a;
   };
@@ -115,6 +116,18 @@ TEST(CliResume, ReinforceKilledAndResumedIsBitwiseTheWholeRun) {
                {"main", "--task", "policy_gradient", "--set", "num_iters=30", "--set", "num_trajs=30",
                 "--set", "log_every=1", "--set", "eval_every=7", "--set", "eval_episodes=10"},
                "Episode:", 2, 25);
+}
+
+TEST(CliResume, DiffusionKilledAndResumedIsBitwiseTheWholeRun) {
+  // The maniskill recipe (EMA, warmup-cosine LR, periodic evaluation with best.ckpt) on a small
+  // network: 80 steps, a snapshot every 4, killed after a random "diffusion: step" line (one per
+  // 4 steps), so the resumed run restarts mid-epoch with EMA, AdamW and the batch stream restored.
+  check_resume("diffusion",
+               {"train", "--env", "reacher-v4", "--algo", "diffusion", "--policy", "diffusion", "--recipe", "maniskill",
+                "--expert-episodes", "4", "--set", "total_iters=80", "--set", "batch_size=16", "--set", "down_dims=16,32",
+                "--set", "embed_dim=16", "--set", "eval_every=30", "--set", "periodic_eval_episodes=3",
+                "--set", "eval_episodes=5", "--sampler", "ddim", "--sampling-steps", "3"},
+               "diffusion: step", 2, 18, "4");
 }
 
 TEST(CliResume, BadResumeIsExitTwo) {

@@ -185,7 +185,7 @@ TEST(Serve, ErrorsKeepTheSessionRunning) {
   EXPECT_EQ(error_of("{not json"), "malformed JSON");
   EXPECT_EQ(error_of("[1,2]"), "a request must be a JSON object");
   EXPECT_EQ(error_of(R"({"cmd":"fly"})"),
-            "unknown cmd 'fly'; valid: spec, reset, step, get_state, set_state, expert, close");
+            "unknown cmd 'fly'; valid: spec, reset, step, get_state, set_state, expert, policy, close");
   EXPECT_NE(error_of(R"({"cmd":"step","action":[0,0]})").find("before reset"), std::string::npos);
   EXPECT_EQ(error_of(R"({"cmd":"reset","seed":-1})"), "\"seed\" must be a non-negative integer");
   ask(s, R"({"cmd":"reset","seed":2})");
@@ -222,4 +222,34 @@ TEST(Serve, LinesOneReplyEachAndStopAtClose) {
   ASSERT_EQ(lines.size(), 4u) << out.str();  // spec, empty line, bad, close; nothing after close
   EXPECT_EQ(json::parse(lines[1])["ok"], false);
   EXPECT_EQ(lines[3], R"({"ok":true})");
+}
+
+TEST(Serve, PolicyCommandActsAndStartsAnEpisodeOnEveryResetAndSetState) {
+  int expert_begins = 0, policy_begins = 0;
+  cli::ServeTarget t;
+  t.env = std::make_unique<Point>();
+  t.expert = std::make_unique<Toward>(&expert_begins);
+  t.policy = std::make_unique<Toward>(&policy_begins);
+  t.policy_name = "test policy";
+  t.goal_offset = 0;
+  cli::ServeSession s(std::move(t));
+  const json spec = ask(s, R"({"cmd":"spec"})");
+  EXPECT_EQ(spec["has_policy"], true);
+  EXPECT_EQ(spec["policy"], "test policy");
+  EXPECT_NE(ask(s, R"({"cmd":"policy"})")["error"].get<std::string>().find("before reset"), std::string::npos);
+  const json obs = ask(s, R"({"cmd":"reset","seed":3})")["obs"];
+  const json a = ask(s, R"({"cmd":"policy"})");
+  EXPECT_EQ(a["ok"], true);
+  EXPECT_EQ(a["action"][0].get<double>(), -obs[0].get<double>());
+  EXPECT_EQ(policy_begins, 1);
+  ask(s, R"({"cmd":"set_state","qpos":[0.1,0.2],"qvel":[0,0]})");
+  EXPECT_EQ(policy_begins, 2);
+  ask(s, R"({"cmd":"reset"})");
+  EXPECT_EQ(policy_begins, 3);
+  EXPECT_EQ(expert_begins, 3);
+  // Without --checkpoint the command is an error reply naming the flag.
+  auto plain = make_session();
+  ask(plain, R"({"cmd":"reset"})");
+  EXPECT_NE(ask(plain, R"({"cmd":"policy"})")["error"].get<std::string>().find("--checkpoint"), std::string::npos);
+  EXPECT_EQ(ask(plain, R"({"cmd":"spec"})")["has_policy"], false);
 }
