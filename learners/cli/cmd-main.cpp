@@ -35,6 +35,9 @@ int run(int argc, char** argv) {
     d.seed = static_cast<std::uint64_t>(f.seed);
     d.out = f.out;
     d.sets = f.sets;
+    d.resume = f.resume;  // --resume / --resume-every for diffusion runs
+    d.resume_every = f.resume_every;
+    d.command = mimic_cli::resumable_command(f.command);
     d.alias = true;
     return mimic::learners::diffusion::run_cli(d);
   }
