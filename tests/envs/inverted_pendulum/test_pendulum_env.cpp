@@ -10,7 +10,7 @@
 #include <span>
 #include <vector>
 
-#include "../reacher/env_test_util.h"
+#include "../env_test_util.h"
 import mimic.core;
 import mimic.envs.api;
 import mimic.envs.inverted_pendulum;
@@ -139,16 +139,14 @@ TEST(PendulumEnv, BatchedEnvEqualsTheSameEnvAlone) {
   }
 }
 
-TEST(PendulumEnv, DeterminismHashHelper) {
-  if (!envtest::is_hash_child()) GTEST_SKIP() << "runs as the child of SameSeedSameHashInTwoProcesses";
-  std::printf("HASH=%llu\n", static_cast<unsigned long long>(trajectory_hash(42)));
-}
-
+// One test, two processes: the child (this binary rerun on this test alone) prints its hash and stops.
 TEST(PendulumEnv, SameSeedSameHashInTwoProcesses) {
   const std::uint64_t here = trajectory_hash(42);
+  const auto child = envtest::hash_in_child_process(here);
+  if (!child) return;
+  EXPECT_EQ(*child, here);
   EXPECT_EQ(here, trajectory_hash(42));
   EXPECT_NE(here, trajectory_hash(43));
-  EXPECT_EQ(envtest::child_hash("PendulumEnv.DeterminismHashHelper"), here);
 }
 
 TEST(PendulumEnv, StepLoopDoesNotAllocate) {

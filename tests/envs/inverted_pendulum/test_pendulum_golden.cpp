@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "../reacher/env_test_util.h"
+#include "../env_test_util.h"
 import mimic.core;
 import mimic.envs.api;
 import mimic.envs.inverted_pendulum;

@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "maze_test_util.h"
+#include "../env_test_util.h"
 import mimic.core;
 import mimic.envs.api;
 import mimic.envs.point_maze;
@@ -24,7 +24,7 @@ struct FreeRunErrors {
 
 // Replays a point.xml run (no walls) from its row 0 with its recorded actions.
 FreeRunErrors replay_free(const std::string& file) {
-  const mazetest::Csv csv = mazetest::read_csv(mazetest::golden(file));
+  const envtest::Csv csv = envtest::read_csv(envtest::golden(file));
   EXPECT_EQ(csv.rows.size(), 201u) << file;
   if (csv.rows.size() < 2) return {1e9, 1e9};
   pm::PointMazeOptions o;
@@ -70,7 +70,7 @@ TEST(PointMazeGolden, FreeVaryingActionWithClipsMatchesMuJoCo) {
 }
 
 TEST(PointMazeGolden, CourseControllerRunMatchesMuJoCo) {
-  const mazetest::Csv csv = mazetest::read_csv(mazetest::golden("pointmaze_medium_expert.csv"));
+  const envtest::Csv csv = envtest::read_csv(envtest::golden("pointmaze_medium_expert.csv"));
   ASSERT_EQ(csv.rows.size(), 217u);
   pm::PointMazeEnv env(pm::CourseOptions{});
   auto d = env.make_data(1);
@@ -119,7 +119,7 @@ struct WallRun {
 };
 
 WallRun replay_wall(const std::string& file) {
-  const mazetest::Csv csv = mazetest::read_csv(mazetest::golden(file));
+  const envtest::Csv csv = envtest::read_csv(envtest::golden(file));
   EXPECT_GT(csv.rows.size(), 10u) << file;
   pm::PointMazeOptions o;
   o.maze = pm::MazeId::umaze;

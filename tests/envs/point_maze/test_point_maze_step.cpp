@@ -10,7 +10,7 @@
 #include <thread>
 #include <vector>
 
-#include "maze_test_util.h"
+#include "../env_test_util.h"
 import mimic.core;
 import mimic.envs.api;
 import mimic.envs.point_maze;
@@ -276,16 +276,14 @@ std::uint64_t trajectory_hash(std::uint64_t seed) {
 
 }  // namespace
 
-TEST(PointMazeEnv, DeterminismHashHelper) {
-  if (!mazetest::is_hash_child()) GTEST_SKIP() << "runs as the child of SameSeedSameHashInTwoProcesses";
-  std::printf("HASH=%llu\n", static_cast<unsigned long long>(trajectory_hash(42)));
-}
-
+// One test, two processes: the child (this binary rerun on this test alone) prints its hash and stops.
 TEST(PointMazeEnv, SameSeedSameHashInTwoProcesses) {
   const std::uint64_t here = trajectory_hash(42);
+  const auto child = envtest::hash_in_child_process(here);
+  if (!child) return;
+  EXPECT_EQ(*child, here);
   EXPECT_EQ(here, trajectory_hash(42));
   EXPECT_NE(here, trajectory_hash(43));
-  EXPECT_EQ(mazetest::child_hash("PointMazeEnv.DeterminismHashHelper"), here);
 }
 
 // The Env is shared read-only: two threads stepping their own EnvData at the same time get

@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-#include "env_test_util.h"
+#include "../env_test_util.h"
 import mimic.core;
 import mimic.envs.api;
 import mimic.envs.reacher;
@@ -212,16 +212,14 @@ TEST(ReacherEnv, BatchedEnvEqualsTheSameEnvAlone) {
   }
 }
 
-TEST(ReacherEnv, DeterminismHashHelper) {
-  if (!envtest::is_hash_child()) GTEST_SKIP() << "runs as the child of SameSeedSameHashInTwoProcesses";
-  std::printf("HASH=%llu\n", static_cast<unsigned long long>(trajectory_hash(rc::Version::v5, 123)));
-}
-
+// One test, two processes: the child (this binary rerun on this test alone) prints its hash and stops.
 TEST(ReacherEnv, SameSeedSameHashInTwoProcesses) {
   const std::uint64_t here = trajectory_hash(rc::Version::v5, 123);
+  const auto child = envtest::hash_in_child_process(here);
+  if (!child) return;
+  EXPECT_EQ(*child, here);
   EXPECT_EQ(here, trajectory_hash(rc::Version::v5, 123));
   EXPECT_NE(here, trajectory_hash(rc::Version::v5, 124));
-  EXPECT_EQ(envtest::child_hash("ReacherEnv.DeterminismHashHelper"), here);
 }
 
 TEST(ReacherEnv, StepLoopDoesNotAllocate) {

@@ -1,6 +1,7 @@
-// Helpers for the PointMaze tests: a golden-CSV reader, the path of the running test binary and
-// the child-process hash used by the two-process determinism check.
+// Helpers shared by the env tests (Reacher, InvertedPendulum, PointMaze): a golden-CSV reader, the
+// golden folder, and the two-process determinism check.
 #pragma once
+#include <gtest/gtest.h>
 #include <unistd.h>
 
 #include <cmath>
@@ -8,13 +9,15 @@
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <vector>
 
-namespace mazetest {
+namespace envtest {
 
-// A golden CSV: column names and rows as doubles ("nan" -> NaN). Empty when the file is missing.
+// A golden CSV: the header's column names and the rows as doubles ("nan" -> NaN). Empty when the
+// file is missing.
 struct Csv {
   std::vector<std::string> names;
   std::vector<std::vector<double>> rows;
@@ -57,22 +60,29 @@ inline std::string self_exe() {
   return buf;
 }
 
-// Runs this binary again with `filter` and MIMIC_MAZE_HASH_CHILD=1; returns what it prints as
-// "HASH=<u64>" (0 if nothing).
-inline std::uint64_t child_hash(const std::string& filter) {
-  const std::string cmd = "MIMIC_MAZE_HASH_CHILD=1 '" + self_exe() + "' --gtest_filter=" + filter + " 2>&1";
+// The two-process determinism check, from inside the running test. In the parent it runs this test
+// binary again, filtered to the current test, with MIMIC_HASH_CHILD=1, and returns the value the
+// child printed as "HASH=<u64>" (0 if none). In that child it prints `hash` and returns nullopt:
+// the test then returns at once. One test is both halves, so no helper test shows up as skipped.
+inline std::optional<std::uint64_t> hash_in_child_process(std::uint64_t hash) {
+  if (std::getenv("MIMIC_HASH_CHILD") != nullptr) {
+    std::printf("HASH=%llu\n", static_cast<unsigned long long>(hash));
+    std::fflush(stdout);
+    return std::nullopt;
+  }
+  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+  const std::string filter = std::string(info->test_suite_name()) + "." + info->name();
+  const std::string cmd = "MIMIC_HASH_CHILD=1 '" + self_exe() + "' --gtest_filter=" + filter + " 2>&1";
   FILE* pipe = popen(cmd.c_str(), "r");
   if (!pipe) return 0;
-  std::uint64_t hash = 0;
+  std::uint64_t child = 0;
   char line[512];
   while (std::fgets(line, sizeof(line), pipe)) {
     unsigned long long v = 0;
-    if (std::sscanf(line, "HASH=%llu", &v) == 1) hash = v;
+    if (std::sscanf(line, "HASH=%llu", &v) == 1) child = v;
   }
   pclose(pipe);
-  return hash;
+  return child;
 }
 
-inline bool is_hash_child() { return std::getenv("MIMIC_MAZE_HASH_CHILD") != nullptr; }
-
-}  // namespace mazetest
+}  // namespace envtest
