@@ -14,30 +14,14 @@
 #include <fstream>
 #include <string>
 #include <vector>
+
+#include "../test_scratch.hpp"
 import mimic.core;
 import mimic.data;
 
 namespace test_support {
 
-inline std::string scratch_dir() {
-  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-  const auto dir = std::filesystem::temp_directory_path() /
-                   ("mimic-data-" + std::to_string(::getpid()) + "-" + info->test_suite_name() + "-" + info->name());
-  std::filesystem::remove_all(dir);
-  std::filesystem::create_directories(dir);
-  // Removed when the test process exits (ctest runs one test case per process).
-  static std::vector<std::filesystem::path> made;
-  static const bool registered = [] {
-    std::atexit([] {
-      std::error_code ec;
-      for (const auto& p : made) std::filesystem::remove_all(p, ec);
-    });
-    return true;
-  }();
-  (void)registered;
-  made.push_back(dir);
-  return dir.string();
-}
+inline std::string scratch_dir() { return scratch_dir_named("mimic-data"); }
 
 template <class T>
 bool bitwise_equal(const std::vector<T>& a, const std::vector<T>& b) {
