@@ -4,13 +4,19 @@ find_package(CLI11 CONFIG QUIET)
 find_package(nlohmann_json 3.10 REQUIRED)
 
 # The dataset tools (collect/replay recording, partition :record) join once mimic.data is built.
-set(_cli_interfaces cli.cppm cli-command.cppm cli-files.cppm cli-json.cppm cli-serve.cppm cli-setup.cppm)
-set(_cli_sources cli-command.cpp cli-files.cpp cli-json.cpp cli-serve.cpp cli-setup.cpp)
+set(_cli_interfaces cli.cppm cli-command.cppm cli-files.cppm cli-json.cppm cli-progress.cppm cli-serve.cppm cli-setup.cppm)
+set(_cli_sources cli-command.cpp cli-files.cpp cli-json.cpp cli-progress.cpp cli-serve.cpp cli-setup.cpp)
 set(_cli_deps mimic.core mimic.envs.api mimic.envs.registry)
 if(TARGET mimic_data)
   list(APPEND _cli_interfaces cli-record.cppm)
   list(APPEND _cli_sources cli-record.cpp)
   list(APPEND _cli_deps mimic.data)
+endif()
+# Evaluation videos (partition :video, `--video`) join once the renderer and the policies are built.
+if(TARGET mimic_envs_render AND TARGET mimic_policies)
+  list(APPEND _cli_interfaces cli-video.cppm)
+  list(APPEND _cli_sources cli-video.cpp)
+  list(APPEND _cli_deps mimic.envs.render mimic.policies)
 endif()
 mimic_module(NAME mimic.learners.cli
   INTERFACES ${_cli_interfaces}
@@ -19,6 +25,9 @@ mimic_module(NAME mimic.learners.cli
   PRIVATE_LIBS nlohmann_json::nlohmann_json)
 if(TARGET mimic_data)
   target_compile_definitions(mimic_learners_cli PUBLIC MIMIC_CLI_HAVE_DATA)
+endif()
+if(TARGET mimic_envs_render AND TARGET mimic_policies)
+  target_compile_definitions(mimic_learners_cli PUBLIC MIMIC_CLI_HAVE_VIDEO)
 endif()
 
 # One cmd-<name>.cpp per subcommand; each registers itself, so a new subcommand is a new file and

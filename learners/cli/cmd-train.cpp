@@ -1,6 +1,11 @@
-// `mimic train --env E --algo bc|dagger|reinforce --policy mlp|gaussian|autoregressive [...]`.
+// The two training commands, on one option definition:
+//   mimic train --env E --algo bc|dagger|reinforce --policy mlp|gaussian|autoregressive [...]
+//   mimic main  --env reacher|pointmaze --train behavior_cloning|dagger --policy gaussian|autoregressive [...]
+//   mimic main  --task behavior_cloning|dagger|policy_gradient [...]
+// `mimic main` (the course handouts' launcher) accepts every `mimic train` option.
 #include <cstdint>
 #include <cstdio>
+#include <string>
 
 #include "parse_args.h"
 #include "train_run.h"
@@ -10,42 +15,58 @@ import mimic.learners.diffusion;  // --algo diffusion / --train diffusion (diffu
 
 namespace {
 namespace cli = mimic::learners::cli;
+namespace diffusion = mimic::learners::diffusion;
 
-int run(int argc, char** argv) {
-  CLI::App app{"Train a policy (behaviour cloning, DAgger or REINFORCE); writes runs/NAME/.", "mimic train"};
+enum class Command { train, main };
+
+int run(Command which, int argc, char** argv) {
+  const bool alias = which == Command::main;
+  CLI::App app{alias ? "The course handouts' commands: CSE 579 (--env/--train/--policy) and CSE 571 (--task)."
+                     : "Train a policy (behaviour cloning, DAgger or REINFORCE); writes runs/NAME/.",
+               alias ? "mimic main" : "mimic train"};
   mimic_cli::TrainFlags f;
-  mimic::learners::diffusion::CliArgs d;  // diffusion-only flags
-  app.add_option("--env", f.env, "environment name (`mimic envs` lists them)");
-  app.add_option("--algo", f.algo, "bc | dagger | reinforce (required unless --resume)");
-  app.add_option("--policy", f.policy, "mlp | gaussian | autoregressive");
+  diffusion::CliArgs d;  // diffusion-only flags
+  if (alias) {
+    app.add_option("--env", f.env, "reacher (reacher-v4) | pointmaze (pointmaze-course)");
+    app.add_option("--train", f.train, "behavior_cloning | dagger (default behavior_cloning)");
+    app.add_option("--policy", f.policy, "gaussian | autoregressive (default gaussian)");
+    app.add_option("--task", f.task, "behavior_cloning | dagger | policy_gradient (CSE 571)");
+  } else {
+    app.add_option("--env", f.env, "environment name (`mimic envs` lists them)");
+    app.add_option("--algo", f.algo, "bc | dagger | reinforce (required unless --resume)");
+    app.add_option("--policy", f.policy, "mlp | gaussian | autoregressive");
+  }
   mimic_cli::add_common_train_flags(app, f);
   app.add_option("--recipe", d.recipe, "diffusion: course | maniskill");
   app.add_option("--sampler", d.sampler, "diffusion: evaluation sampler ddpm | ddim");
   app.add_option("--sampling-steps", d.sampling_steps, "diffusion: DDIM steps");
   if (auto code = mimic_cli::parse_args(app, argc, argv)) return *code;
   f.command.assign(argv + 1, argv + argc);
-  f.command.insert(f.command.begin(), "train");
-  if (f.algo.empty() && f.resume.empty()) {
+  f.command.insert(f.command.begin(), alias ? "main" : "train");
+  if (!alias && f.algo.empty() && f.resume.empty()) {
     std::fprintf(stderr, "mimic train: --algo is required (see 'mimic train --help')\n");
     return 2;
   }
-  if (f.algo == "diffusion") {
-    if (f.help_config) return std::printf("config keys of algo diffusion:\n%s", mimic::learners::diffusion::diffusion_config_keys().c_str()), 0;
+  if ((alias ? f.train : f.algo) == "diffusion") {
+    if (f.help_config) return std::printf("config keys of algo diffusion:\n%s", diffusion::diffusion_config_keys().c_str()), 0;
     d.env = f.env;
     d.expert_episodes = f.expert_episodes;
     d.seed = static_cast<std::uint64_t>(f.seed);
     d.out = f.out;
     d.sets = f.sets;
-    d.resume = f.resume;  // --resume / --resume-every for diffusion runs
+    d.resume = f.resume;  // --resume / --resume-every for diffusion runs (diffusion-integration)
     d.resume_every = f.resume_every;
     d.command = mimic_cli::resumable_command(f.command);
-    d.alias = false;
-    return mimic::learners::diffusion::run_cli(d);
+    d.alias = alias;
+    return diffusion::run_cli(d);
   }
-  return mimic_cli::run_train_command(f);
+  return alias ? mimic_cli::run_main_command(f) : mimic_cli::run_train_command(f);
 }
 
-[[maybe_unused]] const bool kAdded =
-    cli::add_command({"train", "train a policy: bc | dagger | reinforce on any env", &run});
+[[maybe_unused]] const bool kAddedTrain = cli::add_command(
+    {"train", "train a policy: bc | dagger | reinforce on any env", [](int argc, char** argv) { return run(Command::train, argc, argv); }});
+[[maybe_unused]] const bool kAddedMain = cli::add_command(
+    {"main", "the course handouts' commands (reacher/pointmaze BC and DAgger, 571 tasks)",
+     [](int argc, char** argv) { return run(Command::main, argc, argv); }});
 
 }  // namespace

@@ -1,7 +1,8 @@
 // The training pipeline behind `mimic train` and `mimic main`: resolve the plan and config, build
 // the env (and expert), get demonstrations, train with periodic evaluation and best-checkpoint
-// selection, evaluate with the course protocol, and write runs/NAME/. Handout lines go to stdout,
-// progress to stderr. Every bad input is rejected before anything is written.
+// selection, evaluate with the course protocol (filming its first episodes with --video), and write
+// runs/NAME/. Handout lines go to stdout, progress (a bar on a terminal) to stderr. Every bad input
+// is rejected before anything is written.
 #include "train_run.h"
 
 #include <chrono>
@@ -147,9 +148,10 @@ struct Monitor {
   mimic::nn::ParamSet last_good;
   int last_good_epoch = -1;
 
+  bool due(int epoch) const { return every > 0 && (epoch + 1) % every == 0; }  // a periodic eval (and its line) now
   core::Expected<void> after(int epoch, std::int64_t step, double loss, const char* unit) {
     std::optional<L::EvalResult> eval;
-    if (every > 0 && (epoch + 1) % every == 0) {
+    if (due(epoch)) {
       eval = L::evaluate(env, policy, protocol);
       std::fprintf(stderr, "[periodic eval] %s %d step %lld: success rate %s, avg reward %s (%d episodes)\n", unit,
                    epoch + 1, static_cast<long long>(step), L::python_repr(eval->success_rate).c_str(),
@@ -193,6 +195,13 @@ int run_plan(const L::RunPlan& plan, const TrainFlags& f) {
   const int length = c.integer("episode_length") > 0 ? static_cast<int>(c.integer("episode_length")) : spec.max_steps;
   if (length <= 0) return fail(make_error(ErrorCode::invalid_argument, "env " + plan.env + " has no time limit; set episode_length"));
   const std::uint64_t seed = static_cast<std::uint64_t>(c.integer("seed"));
+  auto style = cli::parse_progress_style(f.progress, stderr);
+  if (!style) return fail(style.error().with_context("--progress"));
+  auto info = reg::env_info(plan.env);
+  if (!info) return fail(info.error());
+  if (f.video > 0) {
+    if (auto ok = cli::check_video_support(*info, spec); !ok) return fail(ok.error());
+  }
   const bool needs_expert = plan.algo == "dagger" || (plan.algo == "bc" && f.dataset.empty());
   std::unique_ptr<envs::Expert> expert;
   if (needs_expert) {
@@ -308,11 +317,16 @@ int run_plan(const L::RunPlan& plan, const TrainFlags& f) {
     if (auto ok = restore(o.start_epoch); !ok) return fail(ok.error());
     const int units = o.num_iters > 0 ? static_cast<int>((o.num_iters + std::max(1, o.log_every) - 1) / std::max(1, o.log_every))
                                       : o.num_epochs;
-    auto r = L::bc::train_bc(policy, demos, o, order, stdout, [&](int epoch, std::int64_t step, double loss) -> core::Expected<void> {
-      if (total >= 10 && (epoch + 1) % (total / 10) == 0) std::fprintf(stderr, "bc: epoch %d/%d\n", epoch + 1, total);
+    cli::Progress progress(stderr, *style, total > 0 ? "bc: epoch" : "bc: block", "steps", units);
+    progress.set_start(o.start_epoch, trainer.steps());
+    std::FILE* out = cli::progress_aware_stdout(progress);
+    auto r = L::bc::train_bc(policy, demos, o, order, out, [&](int epoch, std::int64_t step, double loss) -> core::Expected<void> {
+      if (mon.due(epoch)) progress.clear();
       if (auto ok = mon.after(epoch, step, loss, "epoch"); !ok) return ok;
+      progress.update(epoch + 1, step);
       return snapshot(epoch + 1, units);
     }, &trainer);
+    cli::close_progress_stdout(out);
     if (!r) trained = r.error();
   } else if (plan.algo == "dagger") {
     L::dagger::DaggerOptions o;
@@ -335,13 +349,20 @@ int run_plan(const L::RunPlan& plan, const TrainFlags& f) {
     loop.trainer = &trainer;
     loop.data = &demos;
     if (auto ok = restore(o.start_round); !ok) return fail(ok.error());
-    auto r = L::dagger::train_dagger(policy, demos, env, *expert, o, order, stdout,
+    cli::Progress progress(stderr, *style, "dagger: round", "steps", o.num_dagger_iters);
+    progress.set_start(o.start_round, trainer.steps());
+    std::FILE* out = cli::progress_aware_stdout(progress);
+    const std::int64_t initial = snap ? -1 : demos.size();  // a resumed run has no first round to measure growth from
+    auto r = L::dagger::train_dagger(policy, demos, env, *expert, o, order, out,
                                      [&](int round, std::int64_t step, double loss, double) -> core::Expected<void> {
-                                       std::fprintf(stderr, "dagger: round %d/%d, %d samples\n", round + 1,
-                                                    o.num_dagger_iters, demos.size());
+                                       if (mon.due(round)) progress.clear();
                                        if (auto ok = mon.after(round, step, loss, "round"); !ok) return ok;
+                                       const double work = initial < 0 ? -1.0 : cli::dagger_work_fraction(
+                                           step, round + 1, o.num_dagger_iters, o.epochs_per_iter, o.batch_size, initial, demos.size());
+                                       progress.update(round + 1, step, work, std::to_string(demos.size()) + " samples");
                                        return snapshot(round + 1, o.num_dagger_iters);
                                      }, &trainer);
+    cli::close_progress_stdout(out);
     if (!r) trained = r.error();
   } else {
     pol::PolicySpec bs = make_spec(c, pol::PolicyKind::mlp, spec, nullptr);
@@ -369,11 +390,17 @@ int run_plan(const L::RunPlan& plan, const TrainFlags& f) {
     loop.baseline = baseline->get();
     loop.baseline_trainer = &baseline_trainer;
     if (auto ok = restore(o.start_iter); !ok) return fail(ok.error());
-    auto r = L::reinforce::train_reinforce(policy, **baseline, env, o, order, stdout,
+    cli::Progress progress(stderr, *style, "reinforce: iteration", "it", o.num_iters);
+    progress.set_start(o.start_iter, o.start_iter);
+    std::FILE* out = cli::progress_aware_stdout(progress);
+    auto r = L::reinforce::train_reinforce(policy, **baseline, env, o, order, out,
                                            [&](int it, double, int, double loss) -> core::Expected<void> {
+                                             if (mon.due(it)) progress.clear();
                                              if (auto ok = mon.after(it, it + 1, loss, "iteration"); !ok) return ok;
+                                             progress.update(it + 1, it + 1);
                                              return snapshot(it + 1, o.num_iters);
                                            }, &trainer, &baseline_trainer);
+    cli::close_progress_stdout(out);
     if (!r) trained = r.error();
   }
   std::fflush(stdout);
@@ -402,11 +429,24 @@ int run_plan(const L::RunPlan& plan, const TrainFlags& f) {
   final_protocol.env_seed = stream(seed, kEvalEnv);
   final_protocol.policy_seed = stream(seed, kEvalPolicy);
   // Envs with routes (pointmaze-course) report the route split of the successful episodes.
-  if (auto info = reg::env_info(plan.env); info) final_protocol.route_label = info->route_label;
+  final_protocol.route_label = info->route_label;
   const auto result = L::evaluate(env, policy, final_protocol);
   run.metric(mon.last_good_epoch < 0 ? 0 : -1, -1, std::nan(""), result);
   if (auto ok = run.flush_metrics(); !ok) return fail(ok.error());
   if (auto ok = cli::write_text_atomic(run.path("eval.json"), L::eval_json(result, seed)); !ok) return fail(ok.error());
+  if (f.video > 0) {  // the first episodes of this evaluation, replayed with its seeds
+    const cli::VideoOptions vo{.episodes = final_protocol.episodes, .record = f.video,
+                               .episode_length = final_protocol.episode_length, .env_seed = final_protocol.env_seed,
+                               .policy_seed = final_protocol.policy_seed, .deterministic = final_protocol.deterministic,
+                               .size = 480, .fps = 0, .dir = run.path("videos")};
+    auto films = cli::record_eval_videos(env, *info, policy, vo);
+    if (!films) return fail(films.error());
+    for (std::size_t k = 0; k < films->size(); ++k) {
+      const auto& v = (*films)[k];
+      std::fprintf(stderr, "video: %s (test %zu, success %s, reward %s, %d frames)\n", v.path.c_str(), k,
+                   L::python_bool(v.success).c_str(), L::python_repr(v.episode_return).c_str(), v.frames);
+    }
+  }
   // loss.png and success.png from the files just written (extras: mimic.learners.plot); a plot that
   // cannot be drawn is reported but does not fail a finished run.
   if (auto ok = mimic::learners::plot::write_run_plots(run.dir); !ok) {

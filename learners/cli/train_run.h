@@ -1,6 +1,6 @@
-// Shared by cmd-train.cpp and cmd-main.cpp (ordinary translation units of the `mimic` executable):
-// the training flags and the entry points implemented in train-run.cpp. Module-free on purpose so
-// it can be included before any import.
+// Shared by the two commands of cmd-train.cpp (`mimic train`, `mimic main`; ordinary translation
+// units of the `mimic` executable): the training flags and the entry points implemented in
+// train-run.cpp. Module-free on purpose so it can be included before any import.
 #pragma once
 #include <CLI/CLI.hpp>
 
@@ -28,8 +28,13 @@ struct TrainFlags {
   std::vector<std::string> env_params;  // --env-param KEY=VALUE
   std::string resume;                // --resume runs/NAME: continue that run from its resume.ckpt
   int resume_every = 0;              // --resume-every N: snapshot every N epochs/rounds/iterations (0 = every 10 s)
+  int video = 0;                     // --video [N]: film the first N final-evaluation episodes (0 = none)
+  std::string progress = "auto";     // --progress auto|bar|plain|off (stderr)
   std::vector<std::string> command;  // the command line after `mimic` (recorded in the snapshot for --resume)
 };
+
+// `--video` alone films this many evaluation episodes.
+inline constexpr int kDefaultVideoEpisodes = 3;
 
 // Adds the options shared by train and main.
 inline void add_common_train_flags(CLI::App& app, TrainFlags& f) {
@@ -47,6 +52,14 @@ inline void add_common_train_flags(CLI::App& app, TrainFlags& f) {
                  "alone, or with the run's own flags");
   app.add_option("--resume-every", f.resume_every,
                  "write runs/NAME/resume.ckpt every N epochs / DAgger rounds / REINFORCE iterations (default 0: every 10 s)");
+  app.add_option("--video", f.video,
+                 "film the first N episodes of the final evaluation as runs/NAME/videos/eval_000.mp4, ... "
+                 "(needs ffmpeg; --video alone: " + std::to_string(kDefaultVideoEpisodes) + ")")
+      ->expected(0, 1)
+      ->default_str(std::to_string(kDefaultVideoEpisodes))
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--progress", f.progress,
+                 "progress on stderr: auto (a bar with rate and ETA on a terminal, plain lines otherwise) | bar | plain | off");
 }
 
 // `mimic train`: resolves --env/--algo/--policy and runs. Returns the exit status.

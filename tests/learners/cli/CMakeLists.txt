@@ -1,5 +1,5 @@
 find_package(nlohmann_json 3.10 REQUIRED)
-set(_cli_tests test_json.cpp test_files.cpp test_serve.cpp test_cli_binary.cpp test_cli_render.cpp)
+set(_cli_tests test_json.cpp test_files.cpp test_progress.cpp test_serve.cpp test_cli_binary.cpp test_cli_render.cpp)
 set(_cli_test_deps mimic.learners.cli mimic.envs.registry mimic.envs.api mimic.core)
 if(TARGET mimic_data)
   list(APPEND _cli_tests test_record.cpp)
@@ -28,3 +28,7 @@ endif()
 # export / plot / sweep / resume through the built binary (their own executable).
 mimic_test(NAME test_learners_cli_extras SOURCES test_cli_export.cpp test_cli_plot.cpp test_cli_sweep.cpp test_cli_resume.cpp test_cli_diffusion.cpp DEPS mimic.checkpoint mimic.core)
 add_dependencies(test_learners_cli_extras mimic)
+
+# Progress on stderr (plain and on a pseudo-terminal), --video and --preset handout, through the binary.
+mimic_test(NAME test_learners_cli_train SOURCES test_cli_progress.cpp test_cli_video.cpp DEPS mimic.core)
+add_dependencies(test_learners_cli_train mimic)

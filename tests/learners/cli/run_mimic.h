@@ -15,6 +15,23 @@ namespace run_mimic {
 
 inline std::string binary() { return std::string(MIMIC_BINARY_DIR) + "/mimic"; }
 
+// {binary(), args...} as the NULL-terminated argv posix_spawn takes (the strings live here).
+class Argv {
+ public:
+  explicit Argv(const std::vector<std::string>& args) : strings_{binary()} {
+    strings_.insert(strings_.end(), args.begin(), args.end());
+    for (auto& a : strings_) ptrs_.push_back(a.data());
+    ptrs_.push_back(nullptr);
+  }
+  Argv(const Argv&) = delete;
+  Argv& operator=(const Argv&) = delete;
+  char* const* data() const { return ptrs_.data(); }
+
+ private:
+  std::vector<std::string> strings_;
+  std::vector<char*> ptrs_;
+};
+
 struct Result {
   int status = -1;  // exit status, or -1 when killed by a signal
   std::string out, err;
@@ -34,11 +51,7 @@ inline Result run(const std::vector<std::string>& args, const std::string& input
   const int out_fd = ::mkstemp(out_t), err_fd = ::mkstemp(err_t), in_fd = ::mkstemp(in_t);
   if (::write(in_fd, input.data(), input.size()) != static_cast<ssize_t>(input.size())) return {};
   ::lseek(in_fd, 0, SEEK_SET);
-  std::vector<std::string> all = {binary()};
-  all.insert(all.end(), args.begin(), args.end());
-  std::vector<char*> argv;
-  for (auto& a : all) argv.push_back(a.data());
-  argv.push_back(nullptr);
+  const Argv argv(args);
   posix_spawn_file_actions_t fa;
   posix_spawn_file_actions_init(&fa);
   posix_spawn_file_actions_adddup2(&fa, in_fd, 0);
@@ -46,7 +59,7 @@ inline Result run(const std::vector<std::string>& args, const std::string& input
   posix_spawn_file_actions_adddup2(&fa, err_fd, 2);
   pid_t pid = -1;
   Result r;
-  if (::posix_spawn(&pid, argv[0], &fa, nullptr, argv.data(), environ) == 0) {
+  if (::posix_spawn(&pid, argv.data()[0], &fa, nullptr, argv.data(), environ) == 0) {
     int st = 0;
     ::waitpid(pid, &st, 0);
     r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
@@ -67,18 +80,14 @@ class Session {
   explicit Session(const std::vector<std::string>& args) {
     int to_child[2], from_child[2];
     if (::pipe(to_child) != 0 || ::pipe(from_child) != 0) return;
-    std::vector<std::string> all = {binary()};
-    all.insert(all.end(), args.begin(), args.end());
-    std::vector<char*> argv;
-    for (auto& a : all) argv.push_back(a.data());
-    argv.push_back(nullptr);
+    const Argv argv(args);
     posix_spawn_file_actions_t fa;
     posix_spawn_file_actions_init(&fa);
     posix_spawn_file_actions_adddup2(&fa, to_child[0], 0);
     posix_spawn_file_actions_adddup2(&fa, from_child[1], 1);
     posix_spawn_file_actions_addclose(&fa, to_child[1]);
     posix_spawn_file_actions_addclose(&fa, from_child[0]);
-    if (::posix_spawn(&pid_, argv[0], &fa, nullptr, argv.data(), environ) != 0) pid_ = -1;
+    if (::posix_spawn(&pid_, argv.data()[0], &fa, nullptr, argv.data(), environ) != 0) pid_ = -1;
     posix_spawn_file_actions_destroy(&fa);
     ::close(to_child[0]);
     ::close(from_child[1]);
