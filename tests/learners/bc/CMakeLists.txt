@@ -12,3 +12,7 @@ endif()
 # handout's printed epochs 0-9 (testdata/course/bc579_handout_trace.npz).
 mimic_test(NAME test_bc_handout_trace SOURCES test_bc_handout_trace.cpp
   DEPS mimic.learners.common mimic.policies mimic.optim mimic.checkpoint mimic.core LABELS golden)
+if(TARGET mimic)
+  mimic_test(NAME test_learning_ar SOURCES test_learning_ar.cpp LABELS learning)
+  add_dependencies(test_learning_ar mimic)
+endif()
