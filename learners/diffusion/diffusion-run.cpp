@@ -148,6 +148,9 @@ core::Expected<RunResult> run(const RunOptions& o, std::ostream& out, std::ostre
   const bool is_course_maze = o.env == "pointmaze-course";
   envs::registry::ExpertOptions eo;
   eo.mode = o.expert_mode;
+  // Reacher demonstrations come from the course tanh-MLP expert, as for BC and DAgger (the
+  // registry's first mode is the analytic controller, whose torques saturate at ±1).
+  if (eo.mode.empty() && info && info->family == envs::registry::EnvFamily::reacher) eo.mode = "course-mlp";
   auto expert = envs::registry::make_expert(o.env, eo);
   if (!expert) return expert.error();
   RunResult result;

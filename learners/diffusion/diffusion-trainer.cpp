@@ -53,8 +53,15 @@ Recipe maniskill_recipe() {
   r.clip_sample = true;
   r.variant = policies::DdpmVariant::diffusers;
   r.windowing = Windowing::maniskill;
-  r.minmax_normalize = false;
-  r.lr = 1e-4;
+  // Deviation: MS-DP feeds ManiSkill's states raw; mimic's observations (Reacher's joint
+  // velocities, maze positions) are not in [−1, 1], so the recipe min–max normalises observations
+  // and actions (statistics stored in the checkpoint). Reacher-v4 seed 1, 1,000 demonstrations:
+  // denoising loss 0.031 and 0.70 success (20 DDIM-10 episodes) after 1,000 steps.
+  r.minmax_normalize = true;
+  // Deviation: MS-DP's lr 1e-4 is for 30,000 steps of 1,024; mimic's CPU default trains 3,000
+  // steps of 128, so the peak is 5e-4. Reacher-v4 seed 1, 1,000 demonstrations, 20 DDIM-10
+  // episodes: 0.40 / 0.90 success after 500 / 1,000 steps at 5e-4 against 0.15 / 0.70 at 1e-4.
+  r.lr = 5e-4;
   r.beta1 = 0.95;
   r.beta2 = 0.999;
   r.weight_decay = 1e-6;

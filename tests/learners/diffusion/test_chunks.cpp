@@ -92,6 +92,7 @@ TEST(DiffusionChunks, RecipesMatchTheReferenceTables) {
   EXPECT_EQ(m.warmup_steps, 500);
   EXPECT_TRUE(m.ema);
   EXPECT_TRUE(m.drop_last);
+  EXPECT_TRUE(m.minmax_normalize);  // mimic deviation: observations are not in [−1, 1]
   EXPECT_FALSE(ld::recipe_by_name("ddim").has_value());
   EXPECT_EQ(ld::total_steps(c, 1000), 8 * c.epochs);  // ceil(1000 / 128) batches per epoch
 }
