@@ -323,8 +323,10 @@ int run_plan(const L::RunPlan& plan, const TrainFlags& f) {
     auto r = L::bc::train_bc(policy, demos, o, order, out, [&](int epoch, std::int64_t step, double loss) -> core::Expected<void> {
       if (mon.due(epoch)) progress.clear();
       if (auto ok = mon.after(epoch, step, loss, "epoch"); !ok) return ok;
+      // The line comes after the snapshot, so a run killed once it appears resumes from this epoch.
+      auto saved = snapshot(epoch + 1, units);
       progress.update(epoch + 1, step);
-      return snapshot(epoch + 1, units);
+      return saved;
     }, &trainer);
     cli::close_progress_stdout(out);
     if (!r) trained = r.error();
@@ -359,8 +361,9 @@ int run_plan(const L::RunPlan& plan, const TrainFlags& f) {
                                        if (auto ok = mon.after(round, step, loss, "round"); !ok) return ok;
                                        const double work = initial < 0 ? -1.0 : cli::dagger_work_fraction(
                                            step, round + 1, o.num_dagger_iters, o.epochs_per_iter, o.batch_size, initial, demos.size());
+                                       auto saved = snapshot(round + 1, o.num_dagger_iters);
                                        progress.update(round + 1, step, work, std::to_string(demos.size()) + " samples");
-                                       return snapshot(round + 1, o.num_dagger_iters);
+                                       return saved;
                                      }, &trainer);
     cli::close_progress_stdout(out);
     if (!r) trained = r.error();
@@ -397,8 +400,9 @@ int run_plan(const L::RunPlan& plan, const TrainFlags& f) {
                                            [&](int it, double, int, double loss) -> core::Expected<void> {
                                              if (mon.due(it)) progress.clear();
                                              if (auto ok = mon.after(it, it + 1, loss, "iteration"); !ok) return ok;
+                                             auto saved = snapshot(it + 1, o.num_iters);
                                              progress.update(it + 1, it + 1);
-                                             return snapshot(it + 1, o.num_iters);
+                                             return saved;
                                            }, &trainer, &baseline_trainer);
     cli::close_progress_stdout(out);
     if (!r) trained = r.error();
