@@ -6,3 +6,5 @@ mimic_test(NAME test_diffusion_integration SOURCES test_integration.cpp
            DEPS mimic.learners.diffusion mimic.learners.common mimic.envs.registry mimic.policies mimic.checkpoint)
 add_executable(diffusion_experiment diffusion_experiment.cpp)
 target_link_libraries(diffusion_experiment PRIVATE mimic_learners_diffusion)
+mimic_test(NAME test_diffusion_bf16_learning SOURCES test_bf16_learning.cpp
+           DEPS mimic.learners.diffusion mimic.envs.registry mimic.policies LABELS learning TIMEOUT 600)
