@@ -17,9 +17,10 @@ namespace ld = mimic::learners::diffusion;
 // Budget: 100 demonstrations, the recipe's 6 epochs (936 steps of batch 128), DDIM-10 on 20
 // episodes. Measured (seed 0, this configuration via `diffusion_experiment env=pointmaze-course
 // recipe=course demos=100 epochs=6 sampler=ddim steps=10 eval_episodes=20 seed=0`): success 0.95
-// (19/20); 112–138 s of CPU on one core (5.5 min wall at load 6 as a ctest binary). Periodic evaluations of the same run gave 0.05 / 0.20 / 0.85 /
-// 0.80 / 1.00 after 1–5 epochs, so the 0.8 bar fails on a recipe that converges much more slowly;
-// session 1's 3-epoch budget (0.45) sat on the steep part of that curve.
+// (19/20); 112–138 s of CPU on one core (5.5 min wall at load 6 as a ctest binary). Periodic
+// evaluations of the same run gave 0.05 / 0.20 / 0.85 / 0.80 / 1.00 after 1–5 epochs, so the 0.8
+// bar fails on a recipe that converges much more slowly; session 1's 3-epoch budget (0.45) sat on
+// the steep part of that curve.
 TEST(DiffusionLearning, CourseRecipeReachesTheGoalOnPointmazeCourse) {
   ld::RunOptions o;
   o.env = "pointmaze-course";
