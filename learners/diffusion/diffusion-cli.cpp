@@ -18,6 +18,7 @@ import mimic.checkpoint;
 import mimic.envs.registry;
 import mimic.policies;
 import mimic.learners.common;
+import mimic.learners.plot;
 
 namespace mimic::learners::diffusion {
 
@@ -160,9 +161,13 @@ int run_cli(const CliArgs& a) {
   if (!a.resume.empty())
     if (auto ok = snapshots.load(); !ok) return bad(ok.error().describe());
   o.resume = &snapshots;
+  Records records(o.out_dir);  // metrics.csv, part of every snapshot
+  snapshots.attach(&records);
+  o.records = &records;
   std::error_code ec;
   std::filesystem::create_directories(o.out_dir, ec);
   if (ec) return bad("cannot create run folder " + o.out_dir + ": " + ec.message());
+  if (auto ok = write_run_config(a, o); !ok) return bad(ok.error().describe());
   if (a.alias) std::printf("using device cpu\n");
   std::fflush(stdout);
   auto res = run(o, std::cout, std::cerr);
@@ -173,7 +178,11 @@ int run_cli(const CliArgs& a) {
   // recognised by it (--resume then says the run has finished).
   const auto& ev = res->eval;
   const auto summary = summarize(ev.returns, ev.success, std::vector<int>(ev.returns.size(), 0));
+  if (auto ok = records.final_eval(ev.success_rate, ev.avg_reward_all); !ok) return bad(ok.error().describe());
   if (auto ok = write_text_file(o.out_dir + "/eval.json", eval_json(summary, o.seed)); !ok) return bad(ok.error().describe());
+  // loss.png and success.png like every other run; a plot that cannot be drawn is reported but
+  // does not fail a finished run.
+  if (auto ok = plot::write_run_plots(o.out_dir); !ok) std::fprintf(stderr, "warning: %s\n", ok.error().describe().c_str());
   if (!res->demo_routes.empty()) {
     int l = 0, rr = 0;
     for (std::size_t i = 0; i < res->eval.routes.size(); ++i)

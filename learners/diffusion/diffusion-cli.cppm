@@ -69,4 +69,10 @@ std::map<std::string, std::string> checkpoint_metadata(const RunOptions& options
 core::Expected<void> save_run_policy(const std::string& path, const policies::DiffusionPolicy& policy,
                                      std::span<const float> raw_weights, const RunOptions& options);
 
+/// runs/NAME/config.json of a diffusion run: env, algo, policy, course, architecture and the
+/// resolved recipe and run options ("config"), the --set overrides and --resume-every.
+std::string run_config_json(const CliArgs& args, const RunOptions& options);
+/// Writes run_config_json to options.out_dir/config.json atomically.
+core::Expected<void> write_run_config(const CliArgs& args, const RunOptions& options);
+
 }  // namespace mimic::learners::diffusion

@@ -119,6 +119,12 @@ core::Expected<void> Resume::start(Trainer& trainer, policies::DiffusionPolicy& 
   st.epoch_sum = *sum;
   st.best = *best;
   st.final_loss = *last;
+  if (records_ != nullptr) {  // metrics.csv as it was at the snapshot (absent in older snapshots: a fresh file)
+    const auto csv = c.metadata.find("records.csv");
+    auto n = counter(c, "records.n");
+    auto sum = real(c, "records.sum");
+    if (csv != c.metadata.end() && n && sum) records_->restore(csv->second, *sum, *n);
+  }
   resumed_ = true;
   std::fprintf(stderr, "resuming %s after %lld steps\n", dir_.c_str(), static_cast<long long>(st.next));
   return {};
@@ -158,6 +164,11 @@ core::Expected<void> Resume::after_step(Trainer& trainer, const policies::Diffus
                 {"loop.epoch_sum", repr(st.epoch_sum)},
                 {"loop.best", repr(st.best)},
                 {"loop.final_loss", repr(st.final_loss)}};
+  if (records_ != nullptr) {
+    c.metadata["records.csv"] = records_->csv();
+    c.metadata["records.sum"] = repr(records_->pending_sum());
+    c.optimizer.counters["records.n"] = records_->pending_count();
+  }
   return ck::write_checkpoint(path_of(dir_), c);
 }
 

@@ -9,6 +9,7 @@ import mimic.checkpoint;
 import mimic.policies;
 import mimic.learners.resume;
 import :trainer;
+import :records;
 
 // `--resume runs/NAME` for diffusion runs: runs/NAME/resume.ckpt holds the whole training state
 // (weights, AdamW moments and t, EMA shadow and count, the batch RNG, the epoch permutation and
@@ -42,6 +43,8 @@ class Resume {
                                   std::int64_t total);
   /// The run finished: removes the snapshot (a later --resume then says the run has finished).
   void finish();
+  /// The run's metrics.csv state joins every snapshot and is restored by start() (null = none).
+  void attach(Records* records) { records_ = records; }
   /// True when start() continued from a snapshot.
   [[nodiscard]] bool resumed() const { return resumed_; }
 
@@ -51,6 +54,7 @@ class Resume {
   std::vector<std::string> command_;
   std::optional<checkpoint::Checkpoint> loaded_;
   bool resumed_ = false;
+  Records* records_ = nullptr;
 };
 
 }  // namespace mimic::learners::diffusion

@@ -197,6 +197,7 @@ core::Expected<RunResult> run(const RunOptions& o, std::ostream& out, std::ostre
   };
   const auto t0 = std::chrono::steady_clock::now();
   const std::int64_t per_epoch = std::max<std::int64_t>(trainer.steps_per_epoch(chunks), 1);
+  if (o.records != nullptr) o.records->set_cadence(metrics_every(total, per_epoch, o.recipe.total_iters == 0), per_epoch);
   double epoch_sum = 0;
   std::int64_t epoch_n = 0;
   double best = -1;
@@ -215,6 +216,7 @@ core::Expected<RunResult> run(const RunOptions& o, std::ostream& out, std::ostre
     epoch_sum += loss;
     ++epoch_n;
     result.final_loss = loss;
+    if (o.records != nullptr) o.records->step(s + 1, loss);
     if (o.recipe.total_iters == 0 && epoch_n == per_epoch) {
       out << "epoch " << (s + 1) / per_epoch - 1 << " loss: " << fixed(epoch_sum / epoch_n, 6) << "\n";
       epoch_sum = 0;
@@ -229,6 +231,8 @@ core::Expected<RunResult> run(const RunOptions& o, std::ostream& out, std::ostre
       load_eval_weights();
       const auto pe = evaluate(env, eval_policy, o.periodic_eval_episodes, core::mix64(o.seed, 0xE0 + s));
       log << "[eval @" << s + 1 << "] success_once: " << fixed(pe.success_rate, 4) << "\n";
+      if (o.records != nullptr)
+        if (auto ok = o.records->eval(s + 1, pe.success_rate, pe.avg_reward_all); !ok) return ok.error();
       if (pe.success_rate > best && !o.out_dir.empty()) {
         best = pe.success_rate;
         log << "New best success_rate: " << fixed(best, 4) << ". Saving checkpoint.\n";

@@ -12,6 +12,7 @@ import mimic.policies;
 import :chunks;
 import :trainer;
 import :resume;
+import :records;
 
 // The collect → train → evaluate pipeline behind `mimic train --algo diffusion` and the handout's
 // `mimic main --env pointmaze --train diffusion --policy diffusion`.
@@ -32,6 +33,7 @@ struct RunOptions {
   bool print_tests = true;          // the course's per-episode "test k, success …, reward …" lines
   bool bf16 = false;                // evaluate with bfloat16 weights (UnetInfer's bf16 path)
   Resume* resume = nullptr;         // --resume snapshots (diffusion-resume.cpp); null = none
+  Records* records = nullptr;       // metrics.csv rows (diffusion-records.cpp); null = none
 };
 
 /// Per-episode outcome of an evaluation.

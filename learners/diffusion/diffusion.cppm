@@ -4,6 +4,7 @@
 export module mimic.learners.diffusion;
 export import :chunks;
 export import :trainer;
+export import :records;
 export import :resume;
 export import :run;
 export import :cli;

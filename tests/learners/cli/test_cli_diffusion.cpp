@@ -130,3 +130,73 @@ TEST(CliDiffusion, ServeAnswersPolicyWithTheDiffusionCheckpoint) {
   EXPECT_EQ(lines(bad.err), 1) << bad.err;
   EXPECT_NE(bad.err.find("obs_dim"), std::string::npos) << bad.err;
 }
+
+namespace {
+
+std::vector<std::vector<std::string>> csv_rows(const std::string& text) {
+  std::vector<std::vector<std::string>> rows;
+  std::size_t at = 0;
+  while (at < text.size()) {
+    const auto nl = text.find('\n', at);
+    const std::string line = text.substr(at, nl - at);
+    at = nl == std::string::npos ? text.size() : nl + 1;
+    std::vector<std::string> cells;
+    std::size_t c = 0;
+    while (true) {
+      const auto comma = line.find(',', c);
+      cells.push_back(line.substr(c, comma - c));
+      if (comma == std::string::npos) break;
+      c = comma + 1;
+    }
+    rows.push_back(cells);
+  }
+  return rows;
+}
+
+}  // namespace
+
+// Issue 4 §3: a diffusion run folder has what every run's has — config.json, metrics.csv in the
+// shared columns (a loss row every total/20 steps, evaluation cells where periodic evaluations
+// ran, the final evaluation as the epoch -1 row), loss.png and success.png — and `mimic plot` redraws it.
+TEST(CliDiffusion, RunWritesConfigMetricsAndPlotsLikeEveryRun) {
+  const auto dir = extras::scratch() / "diffusion-records";
+  auto args = tiny_diffusion(dir.string());
+  // Evaluations at step 15 (between loss rows) and 30 (on one); loss rows every 40 / 20 = 2 steps.
+  args.insert(args.end(), {"--set", "eval_every=15", "--set", "periodic_eval_episodes=2"});
+  const auto r = run_mimic::run(args);
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto config = extras::slurp(dir / "config.json");
+  EXPECT_NE(config.find("\"algo\": \"diffusion\""), std::string::npos) << config;
+  EXPECT_NE(config.find("\"total_iters\": 40"), std::string::npos) << config;
+  EXPECT_NE(config.find("\"eval_every_episodes\": 2"), std::string::npos) << config;
+  const auto rows = csv_rows(extras::slurp(dir / "metrics.csv"));
+  ASSERT_EQ(rows.size(), 1u + 20u + 1u + 1u);  // header, 20 loss rows, the step-15 evaluation, the final one
+  EXPECT_EQ(rows[0], (std::vector<std::string>{"step", "epoch", "loss", "eval_success", "eval_reward"}));
+  std::vector<std::string> evaluated;
+  long long last = 0;
+  for (std::size_t i = 1; i + 1 < rows.size(); ++i) {
+    SCOPED_TRACE("row " + std::to_string(i));
+    ASSERT_EQ(rows[i].size(), 5u);
+    const long long step = std::stoll(rows[i][0]);
+    EXPECT_GT(step, last);
+    last = step;
+    EXPECT_FALSE(rows[i][2].empty());  // every row carries the mean loss since the previous one
+    EXPECT_GT(std::stod(rows[i][2]), 0.0);
+    EXPECT_EQ(rows[i][3].empty(), rows[i][4].empty());
+    if (!rows[i][3].empty()) evaluated.push_back(rows[i][0]);
+  }
+  EXPECT_EQ(last, 40);
+  EXPECT_EQ(evaluated, (std::vector<std::string>{"15", "30"}));
+  const auto& final_row = rows.back();
+  ASSERT_EQ(final_row.size(), 5u);
+  EXPECT_EQ(final_row[0], "-1");
+  EXPECT_EQ(final_row[1], "-1");
+  EXPECT_NE(extras::slurp(dir / "eval.json").find("\"episodes\": 6"), std::string::npos);
+  for (const char* png : {"loss.png", "success.png"}) {
+    EXPECT_EQ(extras::slurp(dir / png).substr(0, 4), std::string("\x89PNG")) << png;
+    fs::remove(dir / png);
+  }
+  const auto p = run_mimic::run({"plot", dir.string()});
+  ASSERT_EQ(p.status, 0) << p.err;
+  EXPECT_TRUE(fs::exists(dir / "loss.png") && fs::exists(dir / "success.png"));
+}
