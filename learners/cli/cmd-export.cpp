@@ -4,12 +4,16 @@
 //   sd = {k: torch.from_numpy(v) for k, v in numpy.load("final.npz").items()}
 //   model.load_state_dict(sd)                     # strict: exactly the model's keys
 // loads them into the course models. Nothing but the parameters goes in unless --with-stats.
+// A diffusion checkpoint holds two copies of the U-Net: the evaluation (EMA) weights under the
+// reference names and the raw optimiser weights as raw.<name>; --weights picks one (default ema),
+// exported under the reference names either way, so a strict load_state_dict accepts both files.
 #include "parse_args.h"
 
 #include <cstdio>
 #include <filesystem>
 #include <map>
 #include <string>
+#include <string_view>
 #include <vector>
 import mimic.core;
 import mimic.checkpoint;
@@ -26,10 +30,26 @@ std::string default_out(const std::string& checkpoint, const std::string& format
   return p.string();
 }
 
+constexpr std::string_view kRawPrefix = "raw.";
+
+// The parameters to export: without `raw`, every tensor but the raw.* copies; with it, only those,
+// renamed to the reference names (empty when the checkpoint has none).
+std::vector<ck::NamedTensor> select_weights(const std::vector<ck::NamedTensor>& params, bool raw) {
+  std::vector<ck::NamedTensor> out;
+  for (const auto& t : params) {
+    const bool is_raw = t.name.starts_with(kRawPrefix);
+    if (is_raw != raw) continue;
+    out.push_back(t);
+    if (raw) out.back().name = t.name.substr(kRawPrefix.size());
+  }
+  return out;
+}
+
 int run(int argc, char** argv) {
   CLI::App app{"Export a checkpoint's weights under the handouts' PyTorch state_dict names (.npz or .safetensors).",
                "mimic export"};
   std::string path, format, out;
+  std::string weights = "ema";
   bool with_stats = false, quiet = false;
   app.add_option("--checkpoint", path, "a checkpoint written by mimic train (runs/NAME/final.ckpt)")->required();
   app.add_option("--format", format, "npz (numpy.load) | safetensors (safetensors.torch.load_file)")->required();
@@ -37,18 +57,30 @@ int run(int argc, char** argv) {
   app.add_flag("--with-stats", with_stats,
                "also write the normalisation statistics (obs.mean, obs.std, action.mean, action.std) when the policy "
                "has them; they are not state_dict keys, so load_state_dict then needs strict=False");
+  app.add_option("--weights", weights,
+                 "diffusion checkpoints: ema (the evaluation weights, default) | raw (the pre-EMA optimiser weights, "
+                 "under the same names)");
   app.add_flag("--quiet", quiet, "do not list the tensors");
   if (auto code = mimic_cli::parse_args(app, argc, argv)) return *code;
   if (format != "npz" && format != "safetensors") {
     return cli::report(core::make_error(core::ErrorCode::invalid_argument,
                                         "unknown --format '" + format + "'; valid: npz, safetensors"));
   }
+  if (weights != "ema" && weights != "raw") {
+    return cli::report(core::make_error(core::ErrorCode::invalid_argument,
+                                        "unknown --weights '" + weights + "'; valid: ema, raw"));
+  }
   auto ckpt = ck::read_checkpoint(path);
   if (!ckpt) return cli::report(ckpt.error());
   if (ckpt->parameters.empty()) {
     return cli::report(core::make_error(core::ErrorCode::invalid_argument, "checkpoint " + path + ": holds no parameters"));
   }
-  std::vector<ck::NamedTensor> tensors = ckpt->parameters;
+  std::vector<ck::NamedTensor> tensors = select_weights(ckpt->parameters, weights == "raw");
+  if (tensors.empty()) {
+    return cli::report(core::make_error(core::ErrorCode::invalid_argument,
+                                        "checkpoint " + path + ": has no raw (pre-EMA) weights; --weights raw needs a "
+                                        "diffusion checkpoint saved with them"));
+  }
   if (with_stats) {
     for (const auto& t : ckpt->normalization) tensors.push_back(t);
   }
@@ -62,6 +94,7 @@ int run(int argc, char** argv) {
     meta["format"] = "pt";
     meta["architecture"] = ckpt->architecture;
     meta["source"] = "mimic export --checkpoint " + path;
+    if (tensors.size() != ckpt->parameters.size()) meta["weights"] = weights;  // a diffusion checkpoint's ema | raw
     written = ck::write_safetensors(out, tensors, meta);
   }
   if (!written) return cli::report(written.error());

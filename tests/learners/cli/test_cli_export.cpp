@@ -86,3 +86,59 @@ TEST(CliExport, BadInputIsExitTwoAndWritesNothing) {
   EXPECT_NE(r.err.find(bad.string()), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(extras::scratch() / "c.npz"));
 }
+
+// A diffusion checkpoint keeps the EMA (evaluation) weights under the reference names and the raw
+// optimiser weights as raw.<name>: the export holds one set under the reference names, so PyTorch's
+// strict load_state_dict takes it (ema by default, raw with --weights raw).
+TEST(CliExport, DiffusionExportsOneWeightSetUnderTheReferenceNames) {
+  const auto dir = extras::scratch() / "export-diffusion";
+  const auto t = run_mimic::run({"train", "--env", "reacher-v4", "--algo", "diffusion", "--policy", "diffusion", "--recipe",
+                                 "maniskill", "--expert-episodes", "4", "--set", "total_iters=40", "--set", "batch_size=16",
+                                 "--set", "down_dims=16,32", "--set", "embed_dim=16", "--set", "eval_every=0", "--set",
+                                 "eval_episodes=2", "--set", "ema=1", "--out", dir.string()});
+  ASSERT_EQ(t.status, 0) << t.err;
+  const auto ckpt_path = (dir / "final.ckpt").string();
+  auto ckpt = ck::read_checkpoint(ckpt_path);
+  ASSERT_TRUE(ckpt);
+  std::map<std::string, const ck::NamedTensor*> by_name;
+  for (const auto& p : ckpt->parameters) by_name[p.name] = &p;
+  auto exported = [&](const std::vector<std::string>& extra, const std::string& file) {
+    std::vector<std::string> args = {"export", "--checkpoint", ckpt_path, "--format", "npz", "--quiet",
+                                     "--out", (dir / file).string()};
+    args.insert(args.end(), extra.begin(), extra.end());
+    const auto r = run_mimic::run(args);
+    EXPECT_EQ(r.status, 0) << r.err;
+    auto npz = ck::read_npz((dir / file).string());
+    EXPECT_TRUE(npz) << (npz ? "" : npz.error().describe());
+    return npz ? *npz : std::vector<ck::NamedTensor>{};
+  };
+  const auto ema = exported({}, "ema.npz");
+  const auto raw = exported({"--weights", "raw"}, "raw.npz");
+  ASSERT_FALSE(ema.empty());
+  ASSERT_EQ(ema.size(), raw.size());
+  ASSERT_EQ(ema.size() * 2, ckpt->parameters.size());  // the checkpoint has both sets
+  int differ = 0;
+  for (std::size_t i = 0; i < ema.size(); ++i) {
+    SCOPED_TRACE(ema[i].name);
+    EXPECT_EQ(ema[i].name.rfind("raw.", 0), std::string::npos);
+    EXPECT_EQ(raw[i].name, ema[i].name);  // the same state_dict keys, in the same order
+    ASSERT_TRUE(by_name.count(ema[i].name) && by_name.count("raw." + ema[i].name));
+    EXPECT_TRUE(ema[i] == *by_name[ema[i].name]);  // bit for bit
+    auto stored_raw = *by_name["raw." + ema[i].name];
+    stored_raw.name = ema[i].name;
+    EXPECT_TRUE(raw[i] == stored_raw);
+    differ += !(raw[i] == ema[i]);
+  }
+  EXPECT_GT(differ, 0);  // EMA after 40 steps is not the raw weights
+  // --weights raw on a checkpoint without raw weights, or an unknown choice: exit 2, nothing written.
+  const auto gauss = extras::tiny_run("gaussian", "export-gaussian");
+  const auto none = dir / "none.npz";
+  auto r = run_mimic::run({"export", "--checkpoint", (gauss / "final.ckpt").string(), "--format", "npz", "--weights", "raw",
+                           "--out", none.string()});
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("raw"), std::string::npos) << r.err;
+  r = run_mimic::run({"export", "--checkpoint", ckpt_path, "--format", "npz", "--weights", "shadow", "--out", none.string()});
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("shadow"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(none));
+}
