@@ -86,6 +86,7 @@ void check_resume(const std::string& name, std::vector<std::string> args, const 
     EXPECT_TRUE(extras::slurp(killed / file) == extras::slurp(whole / file)) << file << " differs";
   }
   EXPECT_EQ(extras::slurp(killed / "metrics.csv"), extras::slurp(whole / "metrics.csv"));
+  EXPECT_NE(extras::slurp(killed / "metrics.csv").find("\n-1,-1,"), std::string::npos);  // written, with the final row
   EXPECT_EQ(extras::slurp(killed / "eval.json"), extras::slurp(whole / "eval.json"));
   EXPECT_EQ(summary(resumed.out), summary(once.out));
   // Resuming a finished run is bad input.
@@ -112,10 +113,15 @@ TEST(CliResume, DaggerKilledAndResumedIsBitwiseTheWholeRun) {
 }
 
 TEST(CliResume, ReinforceKilledAndResumedIsBitwiseTheWholeRun) {
+  // Killed after a random one of the first 7 of the 10 plain progress lines ("reinforce: iteration
+  // N/40", stderr, flushed, printed after iteration N's snapshot): at iteration <= 28 of 40, so at
+  // least 12 iterations remain when the kill lands. (The handout's "Episode:" lines go to stdout,
+  // which is block-buffered on a pipe and reached the test only once training had ended, so a kill
+  // keyed on them raced with the run's end.)
   check_resume("reinforce",
-               {"main", "--task", "policy_gradient", "--set", "num_iters=30", "--set", "num_trajs=30",
+               {"main", "--task", "policy_gradient", "--set", "num_iters=40", "--set", "num_trajs=30",
                 "--set", "log_every=1", "--set", "eval_every=7", "--set", "eval_episodes=10"},
-               "Episode:", 2, 25);
+               "reinforce: iteration", 1, 7);
 }
 
 TEST(CliResume, DiffusionKilledAndResumedIsBitwiseTheWholeRun) {
