@@ -60,7 +60,8 @@ Recipe maniskill_recipe() {
   r.minmax_normalize = true;
   // Deviation: MS-DP's lr 1e-4 is for 30,000 steps of 1,024; mimic's CPU default trains 3,000
   // steps of 128, so the peak is 5e-4. Reacher-v4 seed 1, 1,000 demonstrations, 20 DDIM-10
-  // episodes: 0.40 / 0.90 success after 500 / 1,000 steps at 5e-4 against 0.15 / 0.70 at 1e-4.
+  // episodes: 0.40 / 0.90 success after 500 / 1,000 steps at 5e-4 against 0.15 / 0.70 at 1e-4;
+  // all 3,000 steps at 5e-4: 0.97 over 100 DDIM-10 episodes, 562 s of CPU in all.
   r.lr = 5e-4;
   r.beta1 = 0.95;
   r.beta2 = 0.999;
