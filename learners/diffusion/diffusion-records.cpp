@@ -66,11 +66,10 @@ core::Expected<void> Records::eval(std::int64_t step, double success_rate, doubl
     csv_.resize(csv_.size() - 2);
     csv_ += cells;
   } else {
-    // Between row boundaries the evaluation's row carries the mean loss of the steps since the
-    // previous row, so the loss curve has no gap there.
+    // Between row boundaries the evaluation's row carries the running mean of the row in progress
+    // (so the loss curve has no gap there); that row still averages all its steps, so per-epoch
+    // rows equal the printed "epoch k loss" lines.
     csv_ += prefix + std::to_string((step - 1) / per_epoch_) + "," + (n_ > 0 ? g9(sum_ / n_) : "") + "," + cells;
-    sum_ = 0;
-    n_ = 0;
   }
   return flush();
 }

@@ -22,7 +22,7 @@ class Records {
   /// After optimiser step `step` (1-based) with its loss: adds a row when one is due.
   void step(std::int64_t step, double loss);
   /// A periodic evaluation after `step`: fills the eval cells of that step's row (or adds a row
-  /// with the mean loss since the previous row) and rewrites metrics.csv.
+  /// with the running mean loss of the row in progress) and rewrites metrics.csv.
   core::Expected<void> eval(std::int64_t step, double success_rate, double avg_reward);
   /// The final evaluation (the epoch −1 row, as train-run.cpp writes it) and the final write.
   core::Expected<void> final_eval(double success_rate, double avg_reward);

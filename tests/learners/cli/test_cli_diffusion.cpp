@@ -180,7 +180,7 @@ TEST(CliDiffusion, RunWritesConfigMetricsAndPlotsLikeEveryRun) {
     const long long step = std::stoll(rows[i][0]);
     EXPECT_GT(step, last);
     last = step;
-    EXPECT_FALSE(rows[i][2].empty());  // every row carries the mean loss since the previous one
+    EXPECT_FALSE(rows[i][2].empty());  // every row carries a mean training loss
     EXPECT_GT(std::stod(rows[i][2]), 0.0);
     EXPECT_EQ(rows[i][3].empty(), rows[i][4].empty());
     if (!rows[i][3].empty()) evaluated.push_back(rows[i][0]);
