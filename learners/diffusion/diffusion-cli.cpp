@@ -84,7 +84,10 @@ void env_defaults(const std::string& env, RunOptions& o) {
   if (env == "pointmaze-course") {
     o.demo_episodes = 200;
   } else if (env.rfind("reacher", 0) == 0) {
-    o.demo_episodes = 200;
+    // Reacher needs broad target coverage to stop at the goal (success is the final distance): with
+    // 1,000 course-expert episodes the maniskill recipe reached 0.97 (DDIM-10, seed 1); collecting them
+    // is cheap because training length is counted in iterations, not epochs.
+    o.demo_episodes = 1000;
   } else {
     o.demo_episodes = 100;
   }
