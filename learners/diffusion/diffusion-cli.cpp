@@ -3,7 +3,6 @@ module;
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
-#include <fstream>
 #include <iostream>
 #include <map>
 #include <optional>
@@ -24,18 +23,9 @@ namespace mimic::learners::diffusion {
 
 namespace {
 
-// Atomic small-file write (temp + rename), so a killed run never leaves half an eval.json.
+// Atomic small-file write (temp + fsync + rename), so a killed run never leaves half a file.
 core::Expected<void> write_text_file(const std::string& path, const std::string& text) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
-    f << text;
-    if (!f.flush()) return core::make_error(core::ErrorCode::io, "cannot write " + tmp);
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) return core::make_error(core::ErrorCode::io, "cannot rename " + tmp + " to " + path + ": " + ec.message());
-  return {};
+  return checkpoint::write_file_atomic(path, std::as_bytes(std::span(text.data(), text.size())));
 }
 
 int bad(const std::string& message) {

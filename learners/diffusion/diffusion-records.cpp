@@ -4,13 +4,14 @@ module;
 #include <cstdint>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
+#include <span>
 #include <string>
 #include <system_error>
 #include <utility>
 #include <nlohmann/json.hpp>
 module mimic.learners.diffusion;
 import mimic.core;
+import mimic.checkpoint;
 import mimic.envs.registry;
 import mimic.policies;
 
@@ -26,17 +27,9 @@ std::string g9(double v) {  // the %.9g cells of train-run.cpp (NaN → "nan")
   return buf;
 }
 
+// Atomic small-file write (temp + fsync + rename), so a killed run never leaves half a file.
 core::Expected<void> write_atomic(const std::string& path, const std::string& text) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
-    f << text;
-    if (!f.flush()) return core::make_error(core::ErrorCode::io, "cannot write " + tmp);
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) return core::make_error(core::ErrorCode::io, "cannot rename " + tmp + " to " + path + ": " + ec.message());
-  return {};
+  return checkpoint::write_file_atomic(path, std::as_bytes(std::span(text.data(), text.size())));
 }
 
 }  // namespace
