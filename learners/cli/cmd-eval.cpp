@@ -51,20 +51,11 @@ int run(int argc, char** argv) {
   if (deterministic && stochastic) {
     return cli::report(core::make_error(core::ErrorCode::invalid_argument, "--deterministic and --stochastic exclude each other"));
   }
-  auto ckpt = mimic::checkpoint::read_checkpoint(path);
-  if (!ckpt) return cli::report(ckpt.error());
-  auto policy = pol::from_checkpoint(*ckpt);
-  if (!policy) return cli::report(policy.error().with_context("checkpoint " + path));
+  auto loaded = diff::load_policy_checkpoint(path, sampling);
+  if (!loaded) return cli::report(loaded.error());
+  const auto* ckpt = &loaded->ckpt;
+  auto* policy = &loaded->policy;
   const bool diffusion = (*policy)->spec().kind == pol::PolicyKind::diffusion;
-  if (diffusion) {
-    if (auto ok = diff::configure_sampling(static_cast<pol::DiffusionActor&>(**policy).diffusion(), *ckpt, sampling); !ok)
-      return cli::report(ok.error().with_context("checkpoint " + path));
-  } else if (sampling.given()) {
-    return cli::report(core::make_error(core::ErrorCode::invalid_argument,
-                                        "--sampler, --sampling-steps and --bf16 apply to diffusion checkpoints only; " +
-                                            path + " holds a " + std::string(pol::kind_name((*policy)->spec().kind)) +
-                                            " policy"));
-  }
   if (env_name.empty()) env_name = meta(*ckpt, "env");
   if (env_name.empty()) {
     return cli::report(core::make_error(core::ErrorCode::invalid_argument, "checkpoint " + path + ": names no env; pass --env"));

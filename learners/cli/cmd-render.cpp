@@ -85,17 +85,10 @@ int run(int argc, char** argv) {
   if (deterministic && stochastic) return bad("--deterministic and --stochastic exclude each other");
   std::unique_ptr<envs::Expert> policy_actor;
   if (!checkpoint.empty()) {
-    auto ckpt = mimic::checkpoint::read_checkpoint(checkpoint);
-    if (!ckpt) return cli::report(ckpt.error());
-    auto policy = pol::from_checkpoint(*ckpt);
-    if (!policy) return cli::report(policy.error().with_context("checkpoint " + checkpoint));
-    if ((*policy)->spec().kind == pol::PolicyKind::diffusion) {
-      auto& dp = static_cast<pol::DiffusionActor&>(**policy).diffusion();
-      if (auto ok = mimic::learners::diffusion::configure_sampling(dp, *ckpt, sampling); !ok)
-        return cli::report(ok.error().with_context("checkpoint " + checkpoint));
-    } else if (sampling.given()) {
-      return bad("--sampler, --sampling-steps and --bf16 apply to diffusion checkpoints only");
-    }
+    auto file = mimic::learners::diffusion::load_policy_checkpoint(checkpoint, sampling);
+    if (!file) return cli::report(file.error());
+    const auto* ckpt = &file->ckpt;
+    auto* policy = &file->policy;
     if (flags.env.empty()) flags.env = metadata(*ckpt, "env");
     if (flags.env.empty()) return bad("checkpoint " + checkpoint + ": names no env; pass --env");
     if (flags.max_steps == 0) {

@@ -70,17 +70,10 @@ int run(int argc, char** argv) {
   std::string policy_name;
   pol::ActMode mode = pol::ActMode::sample;
   if (!checkpoint.empty()) {
-    auto ckpt = mimic::checkpoint::read_checkpoint(checkpoint);
-    if (!ckpt) return cli::report(ckpt.error());
-    auto loaded = pol::from_checkpoint(*ckpt);
-    if (!loaded) return cli::report(loaded.error().with_context("checkpoint " + checkpoint));
-    if ((*loaded)->spec().kind == pol::PolicyKind::diffusion) {
-      auto& dp = static_cast<pol::DiffusionActor&>(**loaded).diffusion();
-      if (auto ok = mimic::learners::diffusion::configure_sampling(dp, *ckpt, sampling); !ok)
-        return cli::report(ok.error().with_context("checkpoint " + checkpoint));
-    } else if (sampling.given()) {
-      return bad("--sampler, --sampling-steps and --bf16 apply to diffusion checkpoints only");
-    }
+    auto file = mimic::learners::diffusion::load_policy_checkpoint(checkpoint, sampling);
+    if (!file) return cli::report(file.error());
+    const auto* ckpt = &file->ckpt;
+    auto* loaded = &file->policy;
     const auto meta = [&](const char* key) {
       const auto it = ckpt->metadata.find(key);
       return it == ckpt->metadata.end() ? std::string() : it->second;

@@ -5,11 +5,13 @@ module;
 #include <filesystem>
 #include <iostream>
 #include <map>
+#include <memory>
 #include <optional>
 #include <stdexcept>
 #include <span>
 #include <string>
 #include <system_error>
+#include <utility>
 #include <vector>
 module mimic.learners.diffusion;
 import mimic.core;
@@ -236,6 +238,22 @@ std::map<std::string, std::string> checkpoint_metadata(const RunOptions& o) {
 core::Expected<void> save_run_policy(const std::string& path, const policies::DiffusionPolicy& policy,
                                      std::span<const float> raw, const RunOptions& o) {
   return checkpoint::write_checkpoint(path, policies::diffusion_to_checkpoint(policy, raw, checkpoint_metadata(o)));
+}
+
+core::Expected<LoadedPolicy> load_policy_checkpoint(const std::string& path, const EvalSampling& flags) {
+  auto ckpt = checkpoint::read_checkpoint(path);
+  if (!ckpt) return ckpt.error();
+  auto policy = policies::from_checkpoint(*ckpt);
+  if (!policy) return policy.error().with_context("checkpoint " + path);
+  if ((*policy)->spec().kind == policies::PolicyKind::diffusion) {
+    auto& dp = static_cast<policies::DiffusionActor&>(**policy).diffusion();
+    if (auto ok = configure_sampling(dp, *ckpt, flags); !ok) return ok.error().with_context("checkpoint " + path);
+  } else if (flags.given()) {
+    return core::make_error(core::ErrorCode::invalid_argument,
+                            "--sampler, --sampling-steps and --bf16 apply to diffusion checkpoints only; " + path +
+                                " holds a " + std::string(policies::kind_name((*policy)->spec().kind)) + " policy");
+  }
+  return LoadedPolicy{std::move(*ckpt), std::move(*policy)};
 }
 
 }  // namespace mimic::learners::diffusion

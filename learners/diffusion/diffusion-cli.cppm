@@ -1,6 +1,7 @@
 module;
 #include <cstdint>
 #include <map>
+#include <memory>
 #include <span>
 #include <string>
 #include <vector>
@@ -52,6 +53,16 @@ struct EvalSampling {
 /// or a step count outside 1..num_train_steps is ErrorCode::invalid_argument.
 core::Expected<void> configure_sampling(policies::DiffusionPolicy& policy, const checkpoint::Checkpoint& ckpt,
                                         const EvalSampling& flags);
+
+/// A checkpoint file and the policy it holds, ready to act.
+struct LoadedPolicy {
+  checkpoint::Checkpoint ckpt;               // the file's contents (metadata: env, episode_length, …)
+  std::unique_ptr<policies::Policy> policy;  // any kind; a diffusion policy has its sampler configured
+};
+/// Reads `path` and makes its policy: a diffusion policy takes its sampler from `flags` (else the
+/// run's, see configure_sampling); for any other kind, given sampler flags are invalid_argument.
+/// Errors name the path. Shared by mimic eval, render and serve.
+core::Expected<LoadedPolicy> load_policy_checkpoint(const std::string& path, const EvalSampling& flags);
 
 /// The final evaluation's streams of a diffusion run with seed `seed`: run() resets the envs from
 /// env_seed and samples episode k from Rng(policy_seed).split(k), so `mimic eval --seed S` with
