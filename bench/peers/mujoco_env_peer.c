@@ -14,12 +14,8 @@
  */
 #define _POSIX_C_SOURCE 199309L
 #include <math.h>
-#include <mujoco/mujoco.h>
-#include <stdint.h>
-#include <stdio.h>
-#include <stdlib.h>
-#include <string.h>
-#include <time.h>
+
+#include "mujoco_peer.h"
 
 enum Kind { kReacherV5, kReacherV4, kPendulumV5, kPendulumV4 };
 
@@ -35,28 +31,6 @@ static const EnvDef kEnvs[] = {
     {"inverted-pendulum", "inverted_pendulum.xml", kPendulumV5},
     {"inverted-pendulum-v4", "inverted_pendulum.xml", kPendulumV4},
 };
-
-/* xoshiro256** for the random actions and resets. */
-static uint64_t g_s[4] = {1, 2, 3, 4};
-static uint64_t rotl(uint64_t x, int k) { return (x << k) | (x >> (64 - k)); }
-static double uniform(double lo, double hi) {
-  const uint64_t r = rotl(g_s[1] * 5, 7) * 9, t = g_s[1] << 17;
-  g_s[2] ^= g_s[0];
-  g_s[3] ^= g_s[1];
-  g_s[1] ^= g_s[2];
-  g_s[0] ^= g_s[3];
-  g_s[2] ^= t;
-  g_s[3] = rotl(g_s[3], 45);
-  return lo + (hi - lo) * ((double)(r >> 11) * 0x1.0p-53);
-}
-
-/* CPU time of this process, as Google Benchmark's items_per_second uses by default: on a shared
- * machine wall-clock rates mostly measure the other tenants. */
-static double now(void) {
-  struct timespec ts;
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-  return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
 
 typedef struct {
   mjData* d;
@@ -146,55 +120,46 @@ static void step(const mjModel* m, Slot* s, enum Kind kind, int rne) {
   if (done) reset(m, s, kind);
 }
 
+/* One benchmark's envs: n slots of one kind on one model. */
+typedef struct {
+  const mjModel* m;
+  Slot* slots;
+  int n, rne;
+  enum Kind kind;
+} Run;
+
+static void step_all(void* ctx) {
+  Run* r = ctx;
+  for (int i = 0; i < r->n; ++i) step(r->m, &r->slots[i], r->kind, r->rne);
+}
+
 int main(int argc, char** argv) {
   if (argc < 2) {
     fprintf(stderr, "usage: %s <models dir> [--rne] [--seconds S] [--filter SUBSTRING]\n", argv[0]);
     return 2;
   }
   int rne = 0;
-  double seconds = 2.0;
-  const char* filter = "";
-  for (int i = 2; i < argc; ++i) {
-    if (!strcmp(argv[i], "--rne")) rne = 1;
-    else if (!strcmp(argv[i], "--seconds") && i + 1 < argc) seconds = atof(argv[++i]);
-    else if (!strcmp(argv[i], "--filter") && i + 1 < argc) filter = argv[++i];
-  }
+  double seconds;
+  const char* filter;
+  peer_options(argc, argv, &seconds, &filter, "--rne", &rne);
   printf("# MuJoCo %s, mj_rnePostConstraint %s\n", mj_versionString(), rne ? "on" : "off");
   for (size_t e = 0; e < sizeof(kEnvs) / sizeof(kEnvs[0]); ++e) {
-    char path[4096], err[1000] = "";
-    snprintf(path, sizeof(path), "%s/%s", argv[1], kEnvs[e].xml);
-    mjModel* m = mj_loadXML(path, NULL, err, sizeof(err));
-    if (!m) {
-      fprintf(stderr, "cannot load %s: %s\n", path, err);
-      return 1;
-    }
+    mjModel* m = peer_load(argv[1], kEnvs[e].xml);
+    if (!m) return 1;
     g_tip = mj_name2id(m, mjOBJ_BODY, "fingertip");
     g_target = mj_name2id(m, mjOBJ_BODY, "target");
-    const int sizes[2] = {1, 64};
     for (int si = 0; si < 2; ++si) {
-      const int n = sizes[si];
+      const int n = kPeerSizes[si];
       char name[256];
-      snprintf(name, sizeof(name), "env_step/%s/%d", kEnvs[e].name, n);
-      if (!strstr(name, filter)) continue;
-      Slot* slots = calloc((size_t)n, sizeof(Slot));
+      if (!peer_selected(name, kEnvs[e].name, n, filter)) continue;
+      Run run = {m, calloc((size_t)n, sizeof(Slot)), n, rne, kEnvs[e].kind};
       for (int i = 0; i < n; ++i) {
-        slots[i].d = mj_makeData(m);
-        reset(m, &slots[i], kEnvs[e].kind);
+        run.slots[i].d = mj_makeData(m);
+        reset(m, &run.slots[i], kEnvs[e].kind);
       }
-      for (int it = 0; it < 200; ++it)  /* warm-up */
-        for (int i = 0; i < n; ++i) step(m, &slots[i], kEnvs[e].kind, rne);
-      long iterations = 0;
-      const double t0 = now();
-      double t1 = t0;
-      while (t1 - t0 < seconds) {
-        for (int rep = 0; rep < 64; ++rep, ++iterations)
-          for (int i = 0; i < n; ++i) step(m, &slots[i], kEnvs[e].kind, rne);
-        t1 = now();
-      }
-      printf("%s %.1f\n", name, (double)iterations * n / (t1 - t0));
-      fflush(stdout);
-      for (int i = 0; i < n; ++i) mj_deleteData(slots[i].d);
-      free(slots);
+      peer_time(name, n, seconds, step_all, &run);
+      for (int i = 0; i < n; ++i) mj_deleteData(run.slots[i].d);
+      free(run.slots);
     }
     mj_deleteModel(m);
   }

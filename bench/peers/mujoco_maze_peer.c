@@ -13,12 +13,8 @@
  */
 #define _POSIX_C_SOURCE 199309L
 #include <math.h>
-#include <mujoco/mujoco.h>
-#include <stdint.h>
-#include <stdio.h>
-#include <stdlib.h>
-#include <string.h>
-#include <time.h>
+
+#include "mujoco_peer.h"
 
 typedef struct {
   const char* name;
@@ -48,27 +44,6 @@ static const EnvDef kEnvs[] = {
      300,
      1},
 };
-
-/* xoshiro256** for the random actions and resets. */
-static uint64_t g_s[4] = {1, 2, 3, 4};
-static uint64_t rotl(uint64_t x, int k) { return (x << k) | (x >> (64 - k)); }
-static uint64_t next_u64(void) {
-  const uint64_t r = rotl(g_s[1] * 5, 7) * 9, t = g_s[1] << 17;
-  g_s[2] ^= g_s[0];
-  g_s[3] ^= g_s[1];
-  g_s[1] ^= g_s[2];
-  g_s[0] ^= g_s[3];
-  g_s[2] ^= t;
-  g_s[3] = rotl(g_s[3], 45);
-  return r;
-}
-static double uniform(double lo, double hi) { return lo + (hi - lo) * ((double)(next_u64() >> 11) * 0x1.0p-53); }
-
-static double now(void) {
-  struct timespec ts;
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-  return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
 
 typedef struct {
   int n;
@@ -160,53 +135,46 @@ static void step(const mjModel* m, Slot* s, const EnvDef* e, const Cells* c) {
   if (s->terminated || s->elapsed >= e->cap) reset(m, s, e, c);
 }
 
+/* One benchmark's envs: n slots of one maze. */
+typedef struct {
+  const mjModel* m;
+  Slot* slots;
+  int n;
+  const EnvDef* e;
+  const Cells* cells;
+} Run;
+
+static void step_all(void* ctx) {
+  Run* r = ctx;
+  for (int i = 0; i < r->n; ++i) step(r->m, &r->slots[i], r->e, r->cells);
+}
+
 int main(int argc, char** argv) {
   if (argc < 2) {
     fprintf(stderr, "usage: %s <models dir> [--seconds S] [--filter SUBSTRING]\n", argv[0]);
     return 2;
   }
-  double seconds = 2.0;
-  const char* filter = "";
-  for (int i = 2; i < argc; ++i) {
-    if (!strcmp(argv[i], "--seconds") && i + 1 < argc) seconds = atof(argv[++i]);
-    else if (!strcmp(argv[i], "--filter") && i + 1 < argc) filter = argv[++i];
-  }
+  double seconds;
+  const char* filter;
+  peer_options(argc, argv, &seconds, &filter, NULL, NULL);
   printf("# MuJoCo %s, PointEnv.step = mj_forward (set_state) + mj_step\n", mj_versionString());
   for (size_t e = 0; e < sizeof(kEnvs) / sizeof(kEnvs[0]); ++e) {
-    char path[4096], err[1000] = "";
-    snprintf(path, sizeof(path), "%s/%s", argv[1], kEnvs[e].xml);
-    mjModel* m = mj_loadXML(path, NULL, err, sizeof(err));
-    if (!m) {
-      fprintf(stderr, "cannot load %s: %s\n", path, err);
-      return 1;
-    }
+    mjModel* m = peer_load(argv[1], kEnvs[e].xml);
+    if (!m) return 1;
     Cells cells;
     free_cells(&kEnvs[e], &cells);
-    const int sizes[2] = {1, 64};
     for (int si = 0; si < 2; ++si) {
-      const int n = sizes[si];
+      const int n = kPeerSizes[si];
       char name[256];
-      snprintf(name, sizeof(name), "env_step/%s/%d", kEnvs[e].name, n);
-      if (!strstr(name, filter)) continue;
-      Slot* slots = calloc((size_t)n, sizeof(Slot));
+      if (!peer_selected(name, kEnvs[e].name, n, filter)) continue;
+      Run run = {m, calloc((size_t)n, sizeof(Slot)), n, &kEnvs[e], &cells};
       for (int i = 0; i < n; ++i) {
-        slots[i].d = mj_makeData(m);
-        reset(m, &slots[i], &kEnvs[e], &cells);
+        run.slots[i].d = mj_makeData(m);
+        reset(m, &run.slots[i], &kEnvs[e], &cells);
       }
-      for (int it = 0; it < 200; ++it) /* warm-up */
-        for (int i = 0; i < n; ++i) step(m, &slots[i], &kEnvs[e], &cells);
-      long iterations = 0;
-      const double t0 = now();
-      double t1 = t0;
-      while (t1 - t0 < seconds) {
-        for (int rep = 0; rep < 64; ++rep, ++iterations)
-          for (int i = 0; i < n; ++i) step(m, &slots[i], &kEnvs[e], &cells);
-        t1 = now();
-      }
-      printf("%s %.1f\n", name, (double)iterations * n / (t1 - t0));
-      fflush(stdout);
-      for (int i = 0; i < n; ++i) mj_deleteData(slots[i].d);
-      free(slots);
+      peer_time(name, n, seconds, step_all, &run);
+      for (int i = 0; i < n; ++i) mj_deleteData(run.slots[i].d);
+      free(run.slots);
     }
     mj_deleteModel(m);
   }
