@@ -46,12 +46,12 @@ struct Fixture {
   }
 };
 
-void unet_forward(benchmark::State& state) {
+// The inference pass sample_chunks runs once per denoising step, with float32 or bfloat16 weights.
+void time_forward(benchmark::State& state, bool bf16) {
   const int batch = static_cast<int>(state.range(0));
   Fixture f(batch);
-  // The inference pass sample_chunks runs once per denoising step.
   policies::UnetInfer net(f.policy.net().layout());
-  net.prepare(f.policy.params().values().data());
+  net.prepare(f.policy.params().values().data(), bf16);
   net.reserve(batch, kTp);
   const std::vector<std::int32_t> t = {50};
   for (auto _ : state) {
@@ -61,52 +61,39 @@ void unet_forward(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations() * batch);
 }
 
-// Beyond the list: the same calls with bfloat16 weights (UnetInfer's bf16 path).
-void bf16_unet_forward(benchmark::State& state) {
-  const int batch = static_cast<int>(state.range(0));
-  Fixture f(batch);
-  policies::UnetInfer net(f.policy.net().layout());
-  net.prepare(f.policy.params().values().data(), true);
-  net.reserve(batch, kTp);
-  const std::vector<std::int32_t> t = {50};
-  for (auto _ : state) {
-    net.forward(f.x.data(), t, f.cond.data(), batch, f.out.data());
-    benchmark::DoNotOptimize(f.out.data());
-  }
-  state.SetItemsProcessed(state.iterations() * batch);
-}
-
-void bf16_ddpm_chunk(benchmark::State& state) {
-  const int batch = static_cast<int>(state.range(0));
-  Fixture f(batch);
-  f.policy.set_bf16(true);
+// sample_chunks on f (its sampler and weights already chosen); items = chunks.
+void time_chunks(benchmark::State& state, Fixture& f, int batch) {
   for (auto _ : state) {
     f.policy.sample_chunks(f.cond, batch, f.out, f.rngs);
     benchmark::DoNotOptimize(f.out.data());
   }
   state.SetItemsProcessed(state.iterations() * batch);
+}
+
+void unet_forward(benchmark::State& state) { time_forward(state, false); }
+
+// Beyond the list: the same calls with bfloat16 weights (UnetInfer's bf16 path).
+void bf16_unet_forward(benchmark::State& state) { time_forward(state, true); }
+
+void bf16_ddpm_chunk(benchmark::State& state) {
+  const int batch = static_cast<int>(state.range(0));
+  Fixture f(batch);
+  f.policy.set_bf16(true);
+  time_chunks(state, f, batch);
 }
 
 void ddpm_chunk(benchmark::State& state) {
   const int batch = static_cast<int>(state.range(0));
   Fixture f(batch);
   f.policy.set_sampler(policies::SamplerKind::ddpm);
-  for (auto _ : state) {
-    f.policy.sample_chunks(f.cond, batch, f.out, f.rngs);
-    benchmark::DoNotOptimize(f.out.data());
-  }
-  state.SetItemsProcessed(state.iterations() * batch);
+  time_chunks(state, f, batch);
 }
 
 void ddim_chunk(benchmark::State& state) {
   const int steps = static_cast<int>(state.range(0)), batch = static_cast<int>(state.range(1));
   Fixture f(batch);
   f.policy.set_sampler(policies::SamplerKind::ddim, steps);
-  for (auto _ : state) {
-    f.policy.sample_chunks(f.cond, batch, f.out, f.rngs);
-    benchmark::DoNotOptimize(f.out.data());
-  }
-  state.SetItemsProcessed(state.iterations() * batch);
+  time_chunks(state, f, batch);
 }
 
 void diffusion_train_step(benchmark::State& state) {
