@@ -252,15 +252,17 @@ def rollout_pg(env, policy, T):
     return np.array(obs), np.array(acts), np.array(rews)
 
 
-def reinforce(seed, iters):
-    rng = np.random.default_rng(seed)
-    torch.manual_seed(seed)
-    env = InvertedPendulumV4(rng)
-    policy, baseline = RLPolicy(), mlp(4, 64, 1, 2)
-    popt = torch.optim.Adam(policy.parameters(), lr=1e-3)
-    bopt = torch.optim.Adam(baseline.parameters(), lr=1e-3)
-    for _ in range(iters):
-        paths = [rollout_pg(env, policy, 200) for _ in range(100)]
+class Reinforce:
+    """The 571 REINFORCE learner: policy mlp(4,64,2,2) + baseline mlp(4,64,1,2), Adam 1e-3 each;
+    update() is one iteration's training step on its trajectories (gamma 0.99, normalised returns)."""
+
+    def __init__(self, seed):
+        torch.manual_seed(seed)
+        self.policy, self.baseline = RLPolicy(), mlp(4, 64, 1, 2)
+        self.popt = torch.optim.Adam(self.policy.parameters(), lr=1e-3)
+        self.bopt = torch.optim.Adam(self.baseline.parameters(), lr=1e-3)
+
+    def update(self, paths):
         G = []
         for _, _, r in paths:
             g, nxt = np.zeros(len(r)), 0.0
@@ -277,19 +279,26 @@ def reinforce(seed, iters):
             perm = torch.randperm(n)
             for b in range(n // 64):
                 idx = perm[b * 64:(b + 1) * 64]
-                loss = ((baseline(S[idx]) - G[idx]) ** 2).mean()
-                bopt.zero_grad()
+                loss = ((self.baseline(S[idx]) - G[idx]) ** 2).mean()
+                self.bopt.zero_grad()
                 loss.backward()
-                bopt.step()
+                self.bopt.step()
         with torch.no_grad():
-            b = baseline(S)
-        mu, std, log_std = policy(S)
+            b = self.baseline(S)
+        mu, std, log_std = self.policy(S)
         logp = (-((A - mu) ** 2) / (2 * std ** 2) - 0.5 * math.log(2 * math.pi) - log_std).sum(-1, keepdim=True)
         loss = -(logp * (G - b)).mean()
-        popt.zero_grad()
+        self.popt.zero_grad()
         loss.backward()
-        popt.step()
-    survived = sum(len(rollout_pg(env, policy, 200)[2]) == 200 for _ in range(100))
+        self.popt.step()
+
+
+def reinforce(seed, iters):
+    env = InvertedPendulumV4(np.random.default_rng(seed))
+    pg = Reinforce(seed)
+    for _ in range(iters):
+        pg.update([rollout_pg(env, pg.policy, 200) for _ in range(100)])
+    survived = sum(len(rollout_pg(env, pg.policy, 200)[2]) == 200 for _ in range(100))
     return survived / 100
 
 
@@ -406,49 +415,18 @@ def rollout_pg_batch(env, policy, n, T):
 
 
 def reinforce_batched(seed, iters, legacy=False, limits=True, log=None):
-    """The reinforce() loop above with batched rollouts; returns (trace, success, avg reward (all))."""
-    rng = np.random.default_rng(seed)
-    torch.manual_seed(seed)
-    env = PendulumBatch(rng, legacy, limits)
-    policy, baseline = RLPolicy(), mlp(4, 64, 1, 2)
-    popt = torch.optim.Adam(policy.parameters(), lr=1e-3)
-    bopt = torch.optim.Adam(baseline.parameters(), lr=1e-3)
+    """reinforce() with batched rollouts; returns (trace, success, avg reward (all))."""
+    env = PendulumBatch(np.random.default_rng(seed), legacy, limits)
+    pg = Reinforce(seed)
     trace = []
     for it in range(iters):
-        paths = rollout_pg_batch(env, policy, 100, 200)
+        paths = rollout_pg_batch(env, pg.policy, 100, 200)
         if it % 10 == 0:
             trace.append((it, np.mean([len(p[2]) for p in paths]), max(len(p[2]) for p in paths)))
             if log:
                 log(f"  seed {seed} Episode: {it}, reward: {trace[-1][1]}, max path length: {trace[-1][2]}")
-        G = []
-        for _, _, r in paths:
-            g, nxt = np.zeros(len(r)), 0.0
-            for t in range(len(r) - 1, -1, -1):
-                nxt = r[t] + 0.99 * nxt
-                g[t] = nxt
-            G.append(g)
-        S = torch.tensor(np.concatenate([p[0] for p in paths]), dtype=torch.float32)
-        A = torch.tensor(np.concatenate([p[1] for p in paths]), dtype=torch.float32)
-        G = np.concatenate(G)
-        G = torch.tensor((G - G.mean()) / (G.std() + 1e-9), dtype=torch.float32)[:, None]
-        n = S.shape[0]
-        for _ in range(5):
-            perm = torch.randperm(n)
-            for b in range(n // 64):
-                idx = perm[b * 64:(b + 1) * 64]
-                loss = ((baseline(S[idx]) - G[idx]) ** 2).mean()
-                bopt.zero_grad()
-                loss.backward()
-                bopt.step()
-        with torch.no_grad():
-            b = baseline(S)
-        mu, std, log_std = policy(S)
-        logp = (-((A - mu) ** 2) / (2 * std ** 2) - 0.5 * math.log(2 * math.pi) - log_std).sum(-1, keepdim=True)
-        loss = -(logp * (G - b)).mean()
-        popt.zero_grad()
-        loss.backward()
-        popt.step()
-    lengths = [len(p[2]) for p in rollout_pg_batch(env, policy, 100, 200)]
+        pg.update(paths)
+    lengths = [len(p[2]) for p in rollout_pg_batch(env, pg.policy, 100, 200)]
     return trace, sum(L == 200 for L in lengths) / 100, float(np.mean(lengths))
 
 
