@@ -2,17 +2,14 @@
 # Installs the PyTorch peer (Debian's python3-torch on OpenBLAS), then runs bench/peers/nn_peer.py,
 # which runs nn_bench in the same invocation and prints one ratio table.
 # Usage: bash bench/peers/run_nn_peer.sh [path/to/nn_bench] [extra nn_peer.py args...]
-# Debian's /usr/bin/python3 is used on purpose: python3-torch installs for it, not for a pyenv python.
-# Pins everything to CPU 0 (one thread) with taskset when it is available.
+# Pins everything to CPU 0 (one thread) with taskset when it is available (torch_peer.sh).
 set -euo pipefail
-here=$(cd "$(dirname "$0")" && pwd)
-source "$here/peer_common.sh"
+source "$(dirname "$0")/torch_peer.sh"
 bench=${1:-build/bench/nn/nn_bench}
 shift || true
 
-# Peer packages only (never needed to build or test mimic). OpenBLAS: on Debian's reference BLAS
-# PyTorch is 10-25x slower and the comparison would be meaningless.
-ensure_debian_packages python3-torch python3-numpy libopenblas0-pthread
+# OpenBLAS: on Debian's reference BLAS PyTorch is 10-25x slower and the comparison would be meaningless.
+ensure_torch_peer
 # Make sure libblas.so.3 resolves to OpenBLAS (Debian's alternatives system), not the reference BLAS.
 blas_alt=$(update-alternatives --list libblas.so.3-x86_64-linux-gnu 2>/dev/null | grep -m1 openblas-pthread || true)
 if [ -n "$blas_alt" ]; then
@@ -24,7 +21,6 @@ if [ -n "$blas_alt" ]; then
   fi
 fi
 
-set_pin
 # One thread everywhere. OPENBLAS_CORETYPE / OPENBLAS_L2_SIZE may be set on this machine to force a
 # kernel; they are unset for this command only so OpenBLAS picks its own kernel (the table reports it).
-exec env -u OPENBLAS_CORETYPE -u OPENBLAS_L2_SIZE "${single_thread_env[@]}" "${pin[@]}" /usr/bin/python3 "$here/nn_peer.py" --nn-bench "$bench" "$@"
+exec_torch_peer -u OPENBLAS_CORETYPE -u OPENBLAS_L2_SIZE -- nn_peer.py --nn-bench "$bench" "$@"
