@@ -16,11 +16,6 @@ namespace mimic::data::h5 {
 
 namespace {
 
-core::Error h5_error(const std::string& what) {
-  const std::string why = last_error();
-  return core::make_error(core::ErrorCode::corrupt, why.empty() ? what : what + " (" + why + ")");
-}
-
 herr_t collect_attr(hid_t, const char* name, const H5A_info_t*, void* out) {
   static_cast<std::vector<std::string>*>(out)->emplace_back(name);
   return 0;

@@ -16,11 +16,6 @@ namespace mimic::data::h5 {
 
 namespace {
 
-core::Error h5_error(const std::string& what) {
-  const std::string why = last_error();
-  return core::make_error(core::ErrorCode::corrupt, why.empty() ? what : what + " (" + why + ")");
-}
-
 std::string type_description(hid_t type) {
   const std::size_t size = H5Tget_size(type);
   switch (H5Tget_class(type)) {
@@ -133,6 +128,11 @@ std::string last_error() {
   H5Ewalk2(H5E_DEFAULT, H5E_WALK_UPWARD, innermost, &s);
   H5Eclear2(H5E_DEFAULT);
   return s;
+}
+
+core::Error h5_error(const std::string& what) {
+  const std::string why = last_error();
+  return core::make_error(core::ErrorCode::corrupt, why.empty() ? what : what + " (" + why + ")");
 }
 
 core::Expected<Handle> open_read(const std::string& path) {

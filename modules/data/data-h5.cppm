@@ -54,6 +54,8 @@ enum class Kind { missing, group, dataset, other };
 void quiet();
 /// The innermost message on HDF5's error stack, or "" (then clears the stack).
 std::string last_error();
+/// A corrupt-data error: `what`, plus the innermost HDF5 message in parentheses when there is one.
+core::Error h5_error(const std::string& what);
 
 /// Opens an existing file read-only; fails with a clear line for non-HDF5 or damaged files.
 core::Expected<Handle> open_read(const std::string& path);
