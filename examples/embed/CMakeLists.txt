@@ -21,4 +21,4 @@ find_package(mimic 0.1 REQUIRED CONFIG)
 
 add_executable(embed embed.cpp)
 target_compile_options(embed PRIVATE -Wall -Wextra -Werror)
-target_link_libraries(embed PRIVATE mimic::mimic_policies mimic::mimic_core)
+target_link_libraries(embed PRIVATE mimic::mimic_policies mimic::mimic_checkpoint mimic::mimic_core)
