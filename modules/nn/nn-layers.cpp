@@ -19,6 +19,24 @@ tensor::Shape shape_of(const ParamInfo& info) {
   for (int i = 0; i < s.rank; ++i) s.dims[i] = info.shape[i];
   return s;
 }
+
+struct ConvParams {
+  ParamId weight;
+  ParamId bias;
+};
+
+// Both conv layers take the same sizes and differ only in the weight's layout, (out, in, k) for
+// Conv1d and (in, out, k) for ConvTranspose1d (PyTorch's), so they share the check and the
+// parameters; weight is added before bias, which fixes the ParamSet (and checkpoint) order.
+ConvParams add_conv_params(ParamSet& params, std::string_view fn, std::string_view prefix, int in, int out, int kernel,
+                           int stride, int padding, bool transposed) {
+  if (!(in > 0 && out > 0 && kernel > 0 && stride > 0 && padding >= 0)) [[unlikely]]
+    core::fail(std::string(fn) + ": '" + std::string(prefix) + "' has a bad size (in " + std::to_string(in) +
+               ", out " + std::to_string(out) + ", kernel " + std::to_string(kernel) + ")");
+  const ParamId weight = params.add(std::string(prefix) + ".weight",
+                                    {transposed ? in : out, transposed ? out : in, kernel});
+  return {weight, params.add(std::string(prefix) + ".bias", {out})};
+}
 }  // namespace
 
 Var param(Tape& tape, ParamSet& params, ParamId id) {
@@ -60,17 +78,8 @@ Var mlp(Tape& tape, ParamSet& params, const Mlp& m, Var x) {
 
 Conv1dLayer add_conv1d(ParamSet& params, std::string_view prefix, int in, int out, int kernel, int stride,
                        int padding) {
-  if (!(in > 0 && out > 0 && kernel > 0 && stride > 0 && padding >= 0)) [[unlikely]]
-    core::fail("add_conv1d: '" + std::string(prefix) + "' has a bad size (in " + std::to_string(in) + ", out " +
-               std::to_string(out) + ", kernel " + std::to_string(kernel) + ")");
-  Conv1dLayer l{params.add(std::string(prefix) + ".weight", {out, in, kernel}),
-                params.add(std::string(prefix) + ".bias", {out}),
-                in,
-                out,
-                kernel,
-                stride,
-                padding};
-  return l;
+  const ConvParams p = add_conv_params(params, "add_conv1d", prefix, in, out, kernel, stride, padding, false);
+  return {p.weight, p.bias, in, out, kernel, stride, padding};
 }
 
 Var conv1d(Tape& tape, ParamSet& params, const Conv1dLayer& layer, Var x) {
@@ -80,17 +89,8 @@ Var conv1d(Tape& tape, ParamSet& params, const Conv1dLayer& layer, Var x) {
 
 ConvTranspose1dLayer add_conv_transpose1d(ParamSet& params, std::string_view prefix, int in, int out, int kernel,
                                           int stride, int padding) {
-  if (!(in > 0 && out > 0 && kernel > 0 && stride > 0 && padding >= 0)) [[unlikely]]
-    core::fail("add_conv_transpose1d: '" + std::string(prefix) + "' has a bad size (in " + std::to_string(in) +
-               ", out " + std::to_string(out) + ", kernel " + std::to_string(kernel) + ")");
-  ConvTranspose1dLayer l{params.add(std::string(prefix) + ".weight", {in, out, kernel}),
-                         params.add(std::string(prefix) + ".bias", {out}),
-                         in,
-                         out,
-                         kernel,
-                         stride,
-                         padding};
-  return l;
+  const ConvParams p = add_conv_params(params, "add_conv_transpose1d", prefix, in, out, kernel, stride, padding, true);
+  return {p.weight, p.bias, in, out, kernel, stride, padding};
 }
 
 Var conv_transpose1d(Tape& tape, ParamSet& params, const ConvTranspose1dLayer& layer, Var x) {
