@@ -47,6 +47,22 @@ std::string temp_path_for(const std::string& path) {
 
 void discard_temp_file(const std::string& temp) { (void)::unlink(temp.c_str()); }
 
+namespace {
+
+// The last step of both atomic writers, once the temporary file is synced: it replaces `path`
+// (or is removed), then the directory entry is synced.
+core::Expected<void> rename_into_place(const std::string& temp, const std::string& path) {
+  if (::rename(temp.c_str(), path.c_str()) != 0) {
+    auto e = io_error("cannot rename temporary file into place");
+    discard_temp_file(temp);
+    return e;
+  }
+  fsync_dir(path);
+  return {};
+}
+
+}  // namespace
+
 core::Expected<void> commit_temp_file(const std::string& temp, const std::string& path) {
   const int fd = ::open(temp.c_str(), O_RDONLY | O_CLOEXEC);
   if (fd < 0) {
@@ -61,13 +77,7 @@ core::Expected<void> commit_temp_file(const std::string& temp, const std::string
     discard_temp_file(temp);
     return sync_error;
   }
-  if (::rename(temp.c_str(), path.c_str()) != 0) {
-    auto e = io_error("cannot rename temporary file into place");
-    discard_temp_file(temp);
-    return e;
-  }
-  fsync_dir(path);
-  return {};
+  return rename_into_place(temp, path);
 }
 
 core::Expected<void> write_file_atomic(const std::string& path, std::span<const std::byte> bytes) {
@@ -97,13 +107,7 @@ core::Expected<void> write_file_atomic(const std::string& path, std::span<const 
     discard_temp_file(temp);
     return e;
   }
-  if (::rename(temp.c_str(), path.c_str()) != 0) {
-    auto e = io_error("cannot rename temporary file into place");
-    discard_temp_file(temp);
-    return e;
-  }
-  fsync_dir(path);
-  return {};
+  return rename_into_place(temp, path);
 }
 
 core::Expected<std::vector<std::byte>> read_file_bytes(const std::string& path) {
