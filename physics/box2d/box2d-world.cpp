@@ -17,6 +17,17 @@ namespace {
 b2Vec2 to_b2(Vec2 v) { return b2Vec2(static_cast<float>(v.x), static_cast<float>(v.y)); }
 Vec2 from_b2(const b2Vec2& v) { return Vec2{static_cast<double>(v.x), static_cast<double>(v.y)}; }
 
+// Every static shape hangs on the one ground body with its surface's friction, restitution and filter.
+void add_ground_fixture(b2Body* ground, const b2Shape& shape, const SurfaceDef& surface) {
+  b2FixtureDef fd;
+  fd.shape = &shape;
+  fd.friction = static_cast<float>(surface.friction);
+  fd.restitution = static_cast<float>(surface.restitution);
+  fd.filter.categoryBits = surface.category;
+  fd.filter.maskBits = surface.mask;
+  ground->CreateFixture(&fd);
+}
+
 }  // namespace
 
 double engine_round(double x) { return static_cast<double>(static_cast<float>(x)); }
@@ -76,13 +87,7 @@ void World::add_static_loop(std::span<const Vec2> vertices, const SurfaceDef& su
   }
   b2ChainShape chain;
   chain.CreateLoop(v.data(), static_cast<int32>(v.size()));
-  b2FixtureDef fd;
-  fd.shape = &chain;
-  fd.friction = static_cast<float>(surface.friction);
-  fd.restitution = static_cast<float>(surface.restitution);
-  fd.filter.categoryBits = surface.category;
-  fd.filter.maskBits = surface.mask;
-  impl_->ground->CreateFixture(&fd);
+  add_ground_fixture(impl_->ground, chain, surface);
 }
 
 void World::add_static_box(Vec2 center, Vec2 half_extents, const SurfaceDef& surface) {
@@ -90,13 +95,7 @@ void World::add_static_box(Vec2 center, Vec2 half_extents, const SurfaceDef& sur
   core::check(half_extents.x > 0.0 && half_extents.y > 0.0, "add_static_box: half extents must be positive");
   b2PolygonShape box;
   box.SetAsBox(static_cast<float>(half_extents.x), static_cast<float>(half_extents.y), to_b2(center), 0.0f);
-  b2FixtureDef fd;
-  fd.shape = &box;
-  fd.friction = static_cast<float>(surface.friction);
-  fd.restitution = static_cast<float>(surface.restitution);
-  fd.filter.categoryBits = surface.category;
-  fd.filter.maskBits = surface.mask;
-  impl_->ground->CreateFixture(&fd);
+  add_ground_fixture(impl_->ground, box, surface);
 }
 
 BodyId World::add_circle(const CircleDef& def) {
