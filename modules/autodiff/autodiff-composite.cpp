@@ -16,21 +16,29 @@ namespace mimic::autodiff {
 
 namespace tn = mimic::tensor;
 
+// The part both convolutions share: inputs x, w and the optional bias, stride and padding in
+// p0/p1, and a gradient wherever one input needs it. The caller sets the shape and the value.
+template <class T>
+auto TapeOf<T>::conv_node(Op op, Var x, Var w, Var bias, int stride, int padding) const -> Node {
+  Node n;
+  n.op = op;
+  n.in[0] = x.index;
+  n.in[1] = w.index;
+  n.in[2] = bias.valid() ? bias.index : -1;
+  n.p0 = stride;
+  n.p1 = padding;
+  n.needs_grad = node(x).needs_grad || node(w).needs_grad || (bias.valid() && node(bias).needs_grad);
+  return n;
+}
+
 template <class T>
 Var TapeOf<T>::conv1d(Var x, Var w, Var bias, int stride, int padding) {
   const Node& nx = node(x);
   const Node& nw = node(w);
   tn::check_shapes(nx.shape.rank == 3 && nw.shape.rank == 3, "Tape::conv1d", "needs x (B, C, L) and w (O, C, K) (x, w)",
                    nx.shape, nw.shape);
-  Node n;
-  n.op = Op::conv1d;
-  n.in[0] = x.index;
-  n.in[1] = w.index;
-  n.in[2] = bias.valid() ? bias.index : -1;
-  n.p0 = stride;
-  n.p1 = padding;
+  Node n = conv_node(Op::conv1d, x, w, bias, stride, padding);
   n.shape = Shape{nx.shape[0], nw.shape[0], tn::conv1d_out_length(nx.shape[2], nw.shape[2], stride, padding)};
-  n.needs_grad = nx.needs_grad || nw.needs_grad || (bias.valid() && node(bias).needs_grad);
   n.value = alloc(n.shape.numel());
   tn::conv1d_forward<T>({n.value, n.shape}, val(x.index), val(w.index),
                         bias.valid() ? val(bias.index) : View<const T>{}, stride, padding);
@@ -43,15 +51,8 @@ Var TapeOf<T>::conv_transpose1d(Var x, Var w, Var bias, int stride, int padding)
   const Node& nw = node(w);
   tn::check_shapes(nx.shape.rank == 3 && nw.shape.rank == 3, "Tape::conv_transpose1d",
                    "needs x (B, C, L) and w (C, O, K) (x, w)", nx.shape, nw.shape);
-  Node n;
-  n.op = Op::conv_transpose1d;
-  n.in[0] = x.index;
-  n.in[1] = w.index;
-  n.in[2] = bias.valid() ? bias.index : -1;
-  n.p0 = stride;
-  n.p1 = padding;
+  Node n = conv_node(Op::conv_transpose1d, x, w, bias, stride, padding);
   n.shape = Shape{nx.shape[0], nw.shape[1], tn::conv_transpose1d_out_length(nx.shape[2], nw.shape[2], stride, padding)};
-  n.needs_grad = nx.needs_grad || nw.needs_grad || (bias.valid() && node(bias).needs_grad);
   n.value = alloc(n.shape.numel());
   tn::conv_transpose1d_forward<T>({n.value, n.shape}, val(x.index), val(w.index),
                                   bias.valid() ? val(bias.index) : View<const T>{}, stride, padding);

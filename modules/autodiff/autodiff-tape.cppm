@@ -190,6 +190,7 @@ class TapeOf {
   View<T> grad_of(std::int32_t index) const;  // empty when that input needs no gradient
   Var elementwise(Op op, std::int64_t kind, Var x, T s0 = 0, T s1 = 0);
   Var binary_op(std::int64_t kind, Var a, Var b);
+  Node conv_node(Op op, Var x, Var w, Var bias, int stride, int padding) const;  // inputs, p0/p1, needs_grad
   void backward_node(const Node& n);
   void backward_binary(const Node& n);
   void backward_matmul(const Node& n);
