@@ -41,6 +41,14 @@ std::vector<T> conv_direct(const ConvCase& c, const std::vector<T>& x, const std
   return y;
 }
 
+// Σ_b Σ_t dy[b, o, t]: the bias gradient of channel o, for both convolutions.
+double dy_channel_sum(const ConvCase& c, const std::vector<double>& dy, int o, std::int64_t lout) {
+  double s = 0;
+  for (int b = 0; b < c.batch; ++b)
+    for (std::int64_t t = 0; t < lout; ++t) s += dy[(b * c.out_ch + o) * lout + t];
+  return s;
+}
+
 // Direct formula of PyTorch's conv_transpose1d: y[b, o, t·s + k − p] += x[b, i, t]·w[i, o, k].
 template <class T>
 std::vector<T> conv_transpose_direct(const ConvCase& c, const std::vector<T>& x, const std::vector<T>& w,
@@ -112,12 +120,7 @@ TEST(Conv1d, BackwardIsTheAdjointOfForward) {
       e[probe] = 1.0;
       EXPECT_NEAR(gx[probe], dot(conv_direct(c, e, w, zero_bias, lout), dy), 1e-10);
     }
-    for (int o = 0; o < c.out_ch; ++o) {
-      double s = 0;
-      for (int b = 0; b < c.batch; ++b)
-        for (std::int64_t t = 0; t < lout; ++t) s += dy[(b * c.out_ch + o) * lout + t];
-      EXPECT_NEAR(db[o], 1.0 + s, 1e-12);
-    }
+    for (int o = 0; o < c.out_ch; ++o) EXPECT_NEAR(db[o], 1.0 + dy_channel_sum(c, dy, o, lout), 1e-12);
   }
 }
 
@@ -161,12 +164,7 @@ TEST(ConvTranspose1d, BackwardIsTheAdjointOfForward) {
       e[probe] = 1.0;
       EXPECT_NEAR(dw[probe], dot(conv_transpose_direct(c, x, e, zero_bias, lout), dy), 1e-10);
     }
-    for (int o = 0; o < c.out_ch; ++o) {
-      double s = 0;
-      for (int b = 0; b < c.batch; ++b)
-        for (std::int64_t t = 0; t < lout; ++t) s += dy[(b * c.out_ch + o) * lout + t];
-      EXPECT_NEAR(db[o], s, 1e-12);
-    }
+    for (int o = 0; o < c.out_ch; ++o) EXPECT_NEAR(db[o], dy_channel_sum(c, dy, o, lout), 1e-12);
   }
 }
 
