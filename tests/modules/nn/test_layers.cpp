@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <tuple>
 #include <vector>
+#include "test_support.hpp"
 import mimic.core;
 import mimic.tensor;
 import mimic.autodiff;
@@ -18,15 +19,7 @@ using mimic::nn::Activation;
 using mimic::tensor::Shape;
 using mimic::tensor::View;
 
-template <class A, class B>
-double rel_err(const A& a, const B& b) {
-  double num = 0, den = 1e-30;
-  for (size_t i = 0; i < b.size(); ++i) {
-    num = std::max(num, std::abs(double(a[i]) - double(b[i])));
-    den = std::max(den, std::abs(double(b[i])));
-  }
-  return num / den;
-}
+using test_support::rel_err;
 
 class FastPathVsTape : public ::testing::TestWithParam<std::tuple<int, int, int, int, Activation, Activation, int>> {};
 

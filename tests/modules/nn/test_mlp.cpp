@@ -6,6 +6,7 @@
 #include <utility>
 #include <tuple>
 #include <vector>
+#include "test_support.hpp"
 import mimic.core;
 import mimic.nn;
 
@@ -95,16 +96,7 @@ std::vector<float> randv(size_t n, mimic::core::Rng& rng, double lo = -1, double
   return v;
 }
 
-// max |a − b| / max(1, max |b|): a relative error that tolerates entries near zero.
-template <class A, class B>
-double rel_err(const A& a, const B& b) {
-  double num = 0, den = 1e-30;
-  for (size_t i = 0; i < b.size(); ++i) {
-    num = std::max(num, std::abs(double(a[i]) - double(b[i])));
-    den = std::max(den, std::abs(double(b[i])));
-  }
-  return num / den;
-}
+using test_support::rel_err;
 
 class MlpAgainstReference : public ::testing::TestWithParam<std::tuple<int, int, int, int, Activation, Activation>> {};
 
