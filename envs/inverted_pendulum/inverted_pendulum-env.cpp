@@ -48,21 +48,14 @@ class InvertedPendulumEnv final : public Env {
       }
       double* qpos = &d.qpos[i * kNq];
       double* qvel = &d.qvel[i * kNq];
-      double q[2] = {qpos[0], qpos[1]};
-      double v[2] = {qvel[0], qvel[1]};
       const double ctrl[2] = {actions[i], 0.0};  // the motor drives the slider only
-      art_.step(q, v, ctrl);
-      if (!(std::isfinite(q[0]) && std::isfinite(q[1]) && std::isfinite(v[0]) && std::isfinite(v[1]))) {
+      if (!art_.step_if_finite(std::span<double>(qpos, kNq), std::span<double>(qvel, kNq), ctrl)) {
         d.invalid[i] = 1;  // blow-up: keep the pre-step state, finish_step terminates
         d.reward_terms[i] = 0.0;
         continue;
       }
-      qpos[0] = q[0];
-      qpos[1] = q[1];
-      qvel[0] = v[0];
-      qvel[1] = v[1];
       write_obs(d, i);
-      const bool terminated = std::abs(q[1]) > kTerminationAngle;
+      const bool terminated = std::abs(qpos[1]) > kTerminationAngle;
       d.terminated[i] = terminated ? 1 : 0;
       d.reward[i] = (v4 || !terminated) ? 1.0 : 0.0;
       d.reward_terms[i] = d.reward[i];

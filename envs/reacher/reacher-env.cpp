@@ -60,18 +60,12 @@ class ReacherEnv final : public Env {
       double* obs = &d.obs[i * od];
       // v4 rewards the state the agent acted on: -|obs[8:11]| of the pre-step observation.
       const double pre_dist = std::sqrt(obs[8] * obs[8] + obs[9] * obs[9]);
-      double q[2] = {qpos[0], qpos[1]};
-      double v[2] = {qvel[0], qvel[1]};
-      art_.step(q, v, std::span<const double>(a, 2));
-      if (!(std::isfinite(q[0]) && std::isfinite(q[1]) && std::isfinite(v[0]) && std::isfinite(v[1]))) {
+      // The arm's two joints are the articulation; the target's slide joints (qpos[2:4]) are not.
+      if (!art_.step_if_finite(std::span<double>(qpos, 2), std::span<double>(qvel, 2), std::span<const double>(a, 2))) {
         d.invalid[i] = 1;  // blow-up: keep the pre-step state, finish_step terminates
         terms[0] = terms[1] = 0.0;
         continue;
       }
-      qpos[0] = q[0];
-      qpos[1] = q[1];
-      qvel[0] = v[0];
-      qvel[1] = v[1];
       // The target's slide joints carry no force: MuJoCo's RK4 moves them at constant speed.
       qpos[2] += kDt * qvel[2];
       qpos[3] += kDt * qvel[3];

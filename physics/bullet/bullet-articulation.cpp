@@ -225,4 +225,18 @@ void Articulation::step(std::span<double> q, std::span<double> qd, std::span<con
   }
 }
 
+bool Articulation::step_if_finite(std::span<double> q, std::span<double> qd, std::span<const double> ctrl) {
+  core::check(static_cast<int>(q.size()) == n_ && static_cast<int>(qd.size()) == n_,
+              "Articulation::step_if_finite: q and qd need one entry per dof");
+  double qs[kMaxDofs], vs[kMaxDofs];
+  std::copy(q.begin(), q.end(), qs);
+  std::copy(qd.begin(), qd.end(), vs);
+  step(std::span<double>(qs, n_), std::span<double>(vs, n_), ctrl);
+  for (int k = 0; k < n_; ++k)
+    if (!(std::isfinite(qs[k]) && std::isfinite(vs[k]))) return false;
+  std::copy(qs, qs + n_, q.begin());
+  std::copy(vs, vs + n_, qd.begin());
+  return true;
+}
+
 }  // namespace mimic::physics::bullet

@@ -58,6 +58,10 @@ class Articulation {
   /// the last stage's configuration q0 + h * v3 of the last substep, which is what MuJoCo's
   /// data.xpos shows after mj_step (read it with chain().point_world).
   void step(std::span<double> q, std::span<double> qd, std::span<const double> ctrl);
+  /// step() on copies of q and qd (dofs each), written back only when every entry came out
+  /// finite: a blown-up env keeps its pre-step state (and is flagged by the caller). Returns
+  /// whether the step was committed.
+  bool step_if_finite(std::span<double> q, std::span<double> qd, std::span<const double> ctrl);
   /// The underlying chain, for kinematic queries.
   [[nodiscard]] Chain& chain() { return chain_; }
   /// The underlying chain, for kinematic queries.
