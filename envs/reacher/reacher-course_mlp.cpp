@@ -26,11 +26,7 @@ class CourseMlp final : public Expert {
       : l0_(std::move(l0)), l1_(std::move(l1)), l2_(std::move(l2)), noise_std_(noise_std),
         h0_(l0_.out), h1_(l1_.out) {}
 
-  void prepare(int n_envs, std::uint64_t seed) override {
-    const core::Rng root(seed);
-    noise_.clear();
-    for (int i = 0; i < n_envs; ++i) noise_.push_back(root.split(static_cast<std::uint64_t>(i)));
-  }
+  void prepare(int n_envs, std::uint64_t seed) override { noise_.prepare(n_envs, seed); }
 
   void begin_episode(int, std::span<const double>) override {}
 
@@ -43,13 +39,8 @@ class CourseMlp final : public Expert {
     dense(l1_, h0_.data(), h1_.data(), true);
     double mean[2];
     dense(l2_, h1_.data(), mean, false);
-    for (int k = 0; k < 2; ++k) {
-      action[k] = std::tanh(mean[k]);
-      if (noise_std_ > 0.0) {
-        core::check(i >= 0 && i < static_cast<int>(noise_.size()), "reacher-course-mlp: call prepare first");
-        action[k] += noise_std_ * noise_[i].normal();
-      }
-    }
+    for (int k = 0; k < 2; ++k) action[k] = std::tanh(mean[k]);
+    noise_.add(i, noise_std_, action, "reacher-course-mlp");
   }
 
  private:
@@ -65,7 +56,7 @@ class CourseMlp final : public Expert {
   Layer l0_, l1_, l2_;
   double noise_std_;
   std::vector<double> h0_, h1_;   // (256) hidden activations, reused
-  std::vector<core::Rng> noise_;  // (n_envs)
+  ActionNoise noise_;
 };
 
 core::Expected<Layer> load_layer(const std::vector<NpyArray>& arrays, const std::string& path, const std::string& prefix,

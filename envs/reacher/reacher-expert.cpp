@@ -4,7 +4,9 @@ module;
 #include <cstdint>
 #include <memory>
 #include <numbers>
+#include <source_location>
 #include <span>
+#include <string>
 #include <vector>
 module mimic.envs.reacher;
 import mimic.core;
@@ -19,11 +21,7 @@ class ReacherExpert final : public Expert {
  public:
   explicit ReacherExpert(const ReacherExpertOptions& o) : options_(o) {}
 
-  void prepare(int n_envs, std::uint64_t seed) override {
-    const core::Rng root(seed);
-    noise_.clear();
-    for (int i = 0; i < n_envs; ++i) noise_.push_back(root.split(static_cast<std::uint64_t>(i)));
-  }
+  void prepare(int n_envs, std::uint64_t seed) override { noise_.prepare(n_envs, seed); }
 
   void begin_episode(int, std::span<const double>) override {}
 
@@ -57,19 +55,30 @@ class ReacherExpert final : public Expert {
       const double v = obs[6 + k];
       action[k] = (options_.kp * e[k] - options_.kd * v + kJointDamping * v) / kGear;
       action[k] = std::clamp(action[k], -1.0, 1.0);
-      if (options_.noise_std > 0.0) {
-        core::check(i >= 0 && i < static_cast<int>(noise_.size()), "reacher expert: call prepare first");
-        action[k] += options_.noise_std * noise_[i].normal();
-      }
     }
+    noise_.add(i, options_.noise_std, action, "reacher expert");
   }
 
  private:
   ReacherExpertOptions options_;
-  std::vector<core::Rng> noise_;  // (n_envs)
+  ActionNoise noise_;
 };
 
 }  // namespace
+
+void ActionNoise::prepare(int n_envs, std::uint64_t seed) {
+  const core::Rng root(seed);
+  streams_.clear();
+  for (int i = 0; i < n_envs; ++i) streams_.push_back(root.split(static_cast<std::uint64_t>(i)));
+}
+
+void ActionNoise::add(int i, double sigma, std::span<double> action, const char* who, std::source_location where) {
+  if (!(sigma > 0.0)) return;
+  // The message is built only on failure: act() runs every env step.
+  if (!(i >= 0 && i < static_cast<int>(streams_.size()))) [[unlikely]]
+    core::fail(std::string(who) + ": call prepare first", where);
+  for (double& a : action) a += sigma * streams_[i].normal();
+}
 
 std::unique_ptr<Expert> make_reacher_expert(const ReacherExpertOptions& options) {
   return std::make_unique<ReacherExpert>(options);
