@@ -11,25 +11,13 @@
 #include <string>
 #include <vector>
 
+#include "../alloc_counter.h"
 #include "../env_test_util.h"
 import mimic.core;
 import mimic.envs.api;
 import mimic.envs.reacher;
 
 namespace rc = mimic::envs::reacher;
-
-// Counts heap allocations while `g_counting` is set (no-allocation check of the step loop).
-namespace {
-std::atomic<bool> g_counting{false};
-std::atomic<long> g_allocations{0};
-}  // namespace
-void* operator new(std::size_t n) {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 
 namespace {
 
