@@ -18,6 +18,13 @@ if(TARGET mimic_envs_render AND TARGET mimic_policies)
   list(APPEND _cli_sources cli-video.cpp)
   list(APPEND _cli_deps mimic.envs.render mimic.policies)
 endif()
+# A training run's config, folder and periodic evaluation (partitions :run_config, :run_folder,
+# :monitor; used by `mimic train` / `mimic main`) join once the learners and their plots are built.
+if(TARGET mimic_learners_common AND TARGET mimic_learners_plot)
+  list(APPEND _cli_interfaces cli-run_config.cppm cli-run_folder.cppm cli-monitor.cppm)
+  list(APPEND _cli_sources cli-run_config.cpp cli-run_folder.cpp cli-monitor.cpp)
+  list(APPEND _cli_deps mimic.nn mimic.policies mimic.learners.common mimic.learners.plot)
+endif()
 mimic_module(NAME mimic.learners.cli
   INTERFACES ${_cli_interfaces}
   SOURCES ${_cli_sources}
@@ -28,6 +35,9 @@ if(TARGET mimic_data)
 endif()
 if(TARGET mimic_envs_render AND TARGET mimic_policies)
   target_compile_definitions(mimic_learners_cli PUBLIC MIMIC_CLI_HAVE_VIDEO)
+endif()
+if(TARGET mimic_learners_common AND TARGET mimic_learners_plot)
+  target_compile_definitions(mimic_learners_cli PUBLIC MIMIC_CLI_HAVE_TRAINING)
 endif()
 
 # One cmd-<name>.cpp per subcommand; each registers itself, so a new subcommand is a new file and

@@ -2,15 +2,14 @@
 // the env (and expert), get demonstrations, train with periodic evaluation and best-checkpoint
 // selection, evaluate with the course protocol (filming its first episodes with --video), and write
 // runs/NAME/. Handout lines go to stdout, progress (a bar on a terminal) to stderr. Every bad input
-// is rejected before anything is written.
+// is rejected before anything is written. The config, the run folder's files and the periodic
+// evaluation are mimic.learners.cli's partitions :run_config, :run_folder and :monitor.
 #include "train_run.h"
 
 #include <chrono>
-#include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <filesystem>
-#include <map>
 #include <memory>
 #include <optional>
 #include <string>
@@ -20,14 +19,12 @@ import mimic.checkpoint;
 import mimic.data;
 import mimic.envs.api;
 import mimic.envs.registry;
-import mimic.nn;
 import mimic.policies;
 import mimic.learners.common;
 import mimic.learners.bc;
 import mimic.learners.dagger;
 import mimic.learners.reinforce;
 import mimic.learners.resume;
-import mimic.learners.plot;
 import mimic.learners.cli;
 import mimic.optim;
 
@@ -51,51 +48,6 @@ enum Stream : std::uint64_t {
 };
 std::uint64_t stream(std::uint64_t seed, Stream s) { return core::mix64(seed, s); }
 
-core::Expected<L::Config> build_config(const L::RunPlan& plan, const TrainFlags& f) {
-  L::Config config = L::make_algo_config(plan.algo, plan.defaults);
-  for (const auto& file : f.configs) {
-    if (auto ok = config.merge_json_file(file); !ok) return ok.error();
-  }
-  for (const auto& s : f.sets) {
-    if (auto ok = config.assign(s); !ok) return ok.error();
-  }
-  if (auto ok = config.set("seed", std::to_string(f.seed)); !ok) return ok.error();
-  if (f.expert_episodes >= 0) {
-    if (!config.has("expert_episodes")) {
-      return make_error(ErrorCode::invalid_argument, "--expert-episodes does not apply to algo " + plan.algo);
-    }
-    if (auto ok = config.set("expert_episodes", std::to_string(f.expert_episodes)); !ok) return ok.error();
-  }
-  if (auto ok = L::validate_config(config); !ok) return ok.error();
-  return config;
-}
-
-pol::PolicySpec make_spec(const L::Config& c, pol::PolicyKind kind, const envs::EnvSpec& env,
-                          const L::Transitions* demos) {
-  pol::PolicySpec s;
-  s.kind = kind;
-  s.obs_dim = env.obs_dim;
-  s.act_dim = env.act_dim;
-  s.hidden_dim = static_cast<int>(c.integer("hidden_dim"));
-  s.hidden_depth = static_cast<int>(c.integer("hidden_depth"));
-  s.gaussian.clamp_log_std = c.boolean("clamp_log_std");
-  s.gaussian.log_std_min = static_cast<float>(c.real("log_std_min"));
-  s.gaussian.log_std_max = static_cast<float>(c.real("log_std_max"));
-  s.gaussian.std_eps = static_cast<float>(c.real("std_eps"));
-  s.bins = static_cast<int>(c.integer("bins"));
-  s.condition = c.text("ar_condition") == "raw" ? pol::ArCondition::raw : pol::ArCondition::centres;
-  s.mse_reduction = c.text("mse_reduction") == "mean_all" ? pol::MseReduction::mean_all
-                                                           : pol::MseReduction::sum_dims_mean_batch;
-  if (demos && demos->size() > 0) {
-    if (c.boolean("normalize_obs")) s.obs_norm = pol::fit_normalizer(demos->obs, demos->obs_dim);
-    if (c.boolean("normalize_actions") && kind != pol::PolicyKind::autoregressive)
-      s.act_norm = pol::fit_normalizer(demos->actions, demos->act_dim);
-    if (kind == pol::PolicyKind::autoregressive)
-      pol::fit_bounds(s, demos->actions, static_cast<float>(c.real("ac_margin")));
-  }
-  return s;
-}
-
 core::Expected<L::Transitions> load_dataset(const std::string& path, const envs::EnvSpec& env) {
   auto ds = mimic::data::read_dataset(path);
   if (!ds) return ds.error();
@@ -110,72 +62,10 @@ core::Expected<L::Transitions> load_dataset(const std::string& path, const envs:
   return t;
 }
 
-// Everything a run writes, kept in memory and flushed atomically file by file.
-struct RunDir {
-  std::string dir;
-  std::string metrics = "step,epoch,loss,eval_success,eval_reward\n";
-  std::map<std::string, std::string> meta;  // checkpoint metadata (env, protocol, ...)
-
-  std::string path(const std::string& name) const { return dir + "/" + name; }
-  void metric(std::int64_t step, int epoch, double loss, std::optional<L::EvalResult> eval = std::nullopt) {
-    char buf[160];
-    std::snprintf(buf, sizeof buf, "%lld,%d,%.9g,", static_cast<long long>(step), epoch, loss);
-    metrics += buf;
-    if (eval) {
-      std::snprintf(buf, sizeof buf, "%.9g,%.9g", eval->success_rate, eval->avg_reward_all);
-      metrics += buf;
-    } else {
-      metrics += ",";
-    }
-    metrics += "\n";
-  }
-  core::Expected<void> flush_metrics() const { return cli::write_text_atomic(path("metrics.csv"), metrics); }
-  core::Expected<void> save(const std::string& name, const pol::Policy& p) const {
-    return pol::save_policy(path(name), p, meta);
-  }
-};
-
-// Periodic evaluation with best-checkpoint selection by success rate (ties keep the earlier one),
-// and a copy of the last finite weights for the NaN stop.
-struct Monitor {
-  const envs::Env& env;
-  pol::Policy& policy;
-  RunDir& run;
-  L::EvalProtocol protocol;
-  int every = 0;
-  double best = -1.0;
-  bool saved_best = false;
-  mimic::nn::ParamSet last_good;
-  int last_good_epoch = -1;
-
-  bool due(int epoch) const { return every > 0 && (epoch + 1) % every == 0; }  // a periodic eval (and its line) now
-  core::Expected<void> after(int epoch, std::int64_t step, double loss, const char* unit) {
-    std::optional<L::EvalResult> eval;
-    if (due(epoch)) {
-      eval = L::evaluate(env, policy, protocol);
-      std::fprintf(stderr, "[periodic eval] %s %d step %lld: success rate %s, avg reward %s (%d episodes)\n", unit,
-                   epoch + 1, static_cast<long long>(step), L::python_repr(eval->success_rate).c_str(),
-                   L::python_repr(eval->avg_reward_all).c_str(), eval->episodes);
-      if (eval->success_rate > best) {
-        best = eval->success_rate;
-        if (auto ok = run.save("best.ckpt", policy); !ok) return ok;
-        saved_best = true;
-      }
-    }
-    run.metric(step, epoch, loss, eval);
-    if (policy.params().all_finite()) {
-      last_good.copy_values_from(policy.params());
-      last_good_epoch = epoch;
-    }
-    if (eval) return run.flush_metrics();
-    return {};
-  }
-};
-
 int fail(const core::Error& e) { return cli::report(e); }
 
 int run_plan(const L::RunPlan& plan, const TrainFlags& f) {
-  auto config_or = build_config(plan, f);
+  auto config_or = cli::build_run_config(plan, {f.configs, f.sets, f.seed, f.expert_episodes});
   if (!config_or) return fail(config_or.error());
   L::Config& c = *config_or;
   if (f.help_config) {
@@ -237,7 +127,7 @@ int run_plan(const L::RunPlan& plan, const TrainFlags& f) {
                                                             " demonstration samples, fewer than batch_size " +
                                                             std::to_string(c.integer("batch_size"))));
   }
-  auto policy_or = pol::make_policy(make_spec(c, *kind, spec, &demos));
+  auto policy_or = pol::make_policy(cli::policy_spec_from_config(c, *kind, spec, &demos));
   if (!policy_or) return fail(policy_or.error());
   pol::Policy& policy = **policy_or;
   core::Rng init_rng(stream(seed, kInit));
@@ -257,19 +147,11 @@ int run_plan(const L::RunPlan& plan, const TrainFlags& f) {
   }
 
   // All input is valid: from here on the run folder exists.
-  RunDir run;
-  run.dir = !f.resume.empty() ? f.resume : f.out.empty() ? "runs/" + plan.run_name : f.out;
-  std::error_code ec;
-  std::filesystem::create_directories(run.dir, ec);
-  if (ec) return fail(make_error(ErrorCode::io, "cannot create run folder: " + ec.message()).with_context(run.dir));
-  run.meta = {{"env", plan.env}, {"algo", plan.algo}, {"episode_length", std::to_string(length)},
-              {"eval_deterministic", c.boolean("eval_deterministic") ? "true" : "false"},
-              {"eval_success", c.text("eval_success")}, {"eval_episodes", std::to_string(c.integer("eval_episodes"))},
-              {"seed", std::to_string(seed)}, {"course", plan.course}};
-  std::string config_json = "{\n  \"env\": \"" + plan.env + "\",\n  \"algo\": \"" + plan.algo + "\",\n  \"policy\": \"" +
-                            plan.policy + "\",\n  \"course\": \"" + plan.course + "\",\n  \"architecture\": " +
-                            pol::spec_to_json(policy.spec()) + ",\n  \"config\": " + c.to_json() + "\n}\n";
-  if (auto ok = cli::write_text_atomic(run.path("config.json"), config_json); !ok) return fail(ok.error());
+  auto run_or = cli::open_run_folder(!f.resume.empty() ? f.resume : f.out.empty() ? "runs/" + plan.run_name : f.out,
+                                     plan, c, length, seed);
+  if (!run_or) return fail(run_or.error());
+  cli::RunFolder& run = *run_or;
+  if (auto ok = cli::write_run_config(run, plan, policy.spec(), c); !ok) return fail(ok.error());
 
   const bool course = !plan.course.empty();
   if (course) std::printf("using device cpu\n");
@@ -280,7 +162,7 @@ int run_plan(const L::RunPlan& plan, const TrainFlags& f) {
   L::EvalProtocol periodic{static_cast<int>(c.integer("eval_every_episodes")), length, c.boolean("eval_deterministic"),
                            c.text("eval_success") == "survived" ? L::SuccessRule::survived : L::SuccessRule::final_state,
                            stream(seed, kPeriodicEnv), stream(seed, kPeriodicPolicy)};
-  Monitor mon{env, policy, run, periodic, static_cast<int>(c.integer("eval_every")), -1.0, false, policy.params(), -1};
+  cli::Monitor mon{env, policy, run, periodic, static_cast<int>(c.integer("eval_every")), -1.0, false, policy.params(), -1};
   core::Rng order(stream(seed, kOrder));
   // --resume: snapshots after every unit (epoch, round, iteration) the schedule picks; a restored
   // run continues at snapshot.next with the monitor's and the run folder's state of that moment.
@@ -368,7 +250,7 @@ int run_plan(const L::RunPlan& plan, const TrainFlags& f) {
     cli::close_progress_stdout(out);
     if (!r) trained = r.error();
   } else {
-    pol::PolicySpec bs = make_spec(c, pol::PolicyKind::mlp, spec, nullptr);
+    pol::PolicySpec bs = cli::policy_spec_from_config(c, pol::PolicyKind::mlp, spec, nullptr);
     bs.act_dim = 1;
     bs.mse_reduction = pol::MseReduction::mean_all;
     auto baseline = pol::make_policy(bs);
@@ -435,9 +317,7 @@ int run_plan(const L::RunPlan& plan, const TrainFlags& f) {
   // Envs with routes (pointmaze-course) report the route split of the successful episodes.
   final_protocol.route_label = info->route_label;
   const auto result = L::evaluate(env, policy, final_protocol);
-  run.metric(mon.last_good_epoch < 0 ? 0 : -1, -1, std::nan(""), result);
-  if (auto ok = run.flush_metrics(); !ok) return fail(ok.error());
-  if (auto ok = cli::write_text_atomic(run.path("eval.json"), L::eval_json(result, seed)); !ok) return fail(ok.error());
+  if (auto ok = cli::write_final_eval(run, mon.last_good_epoch < 0 ? 0 : -1, result, seed); !ok) return fail(ok.error());
   if (f.video > 0) {  // the first episodes of this evaluation, replayed with its seeds
     const cli::VideoOptions vo{.episodes = final_protocol.episodes, .record = f.video,
                                .episode_length = final_protocol.episode_length, .env_seed = final_protocol.env_seed,
@@ -451,15 +331,8 @@ int run_plan(const L::RunPlan& plan, const TrainFlags& f) {
                    L::python_bool(v.success).c_str(), L::python_repr(v.episode_return).c_str(), v.frames);
     }
   }
-  // loss.png and success.png from the files just written (extras: mimic.learners.plot); a plot that
-  // cannot be drawn is reported but does not fail a finished run.
-  if (auto ok = mimic::learners::plot::write_run_plots(run.dir); !ok) {
-    std::fprintf(stderr, "warning: %s\n", ok.error().describe().c_str());
-  }
-  std::fputs(L::episode_lines(result).c_str(), stdout);
-  std::fputs(L::summary_lines(result).c_str(), stdout);
-  std::fflush(stdout);
-  std::fputs(L::routes_line(result).c_str(), stderr);
+  cli::write_run_plots_or_warn(run);  // loss.png and success.png from the files just written
+  cli::print_final_summary(result);
   std::error_code gone;  // the snapshot is stale once the run has finished (--resume then says so)
   std::filesystem::remove(run.path(R::kFileName), gone);
   std::fprintf(stderr, "run folder: %s (total %.2f s)\n", run.dir.c_str(),
