@@ -1,7 +1,7 @@
 // `mimic eval --checkpoint C [--episodes 100] [--deterministic|--stochastic] [--seed S]
 // [--sampler ddpm|ddim] [--sampling-steps K]`: the course evaluation protocol on a saved policy of
 // any kind (diffusion checkpoints too, through policies::DiffusionActor), with the 95 % Wilson
-// interval of the success rate.
+// interval of the success rate (and, for envs with routes, the route split of the successes on stderr).
 #include "parse_args.h"
 
 #include <cstdint>
@@ -87,10 +87,15 @@ int run(int argc, char** argv) {
     p.env_seed = streams.env_seed;
     p.policy_seed = streams.policy_seed;
   }
+  // Envs with routes (pointmaze-course) report the route split of the successful episodes on
+  // stderr, the line a training run prints after its final evaluation.
+  if (auto info = reg::env_info(env_name); info) p.route_label = info->route_label;
   const auto r = L::evaluate(**env, **policy, p);
   if (!quiet) std::fputs(L::episode_lines(r).c_str(), stdout);
   std::fputs(L::summary_lines(r).c_str(), stdout);
   std::fputs(L::wilson_line(r).c_str(), stdout);
+  std::fflush(stdout);
+  std::fputs(L::routes_line(r).c_str(), stderr);
   return 0;
 }
 

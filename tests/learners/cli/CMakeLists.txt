@@ -26,7 +26,8 @@ if(Python3_Interpreter_FOUND)
 endif()
 
 # export / plot / sweep / resume through the built binary (their own executable).
-mimic_test(NAME test_learners_cli_extras SOURCES test_cli_export.cpp test_cli_plot.cpp test_cli_sweep.cpp test_cli_resume.cpp test_cli_diffusion.cpp DEPS mimic.checkpoint mimic.core)
+# eval through the binary too (the route split of pointmaze-course evaluations).
+mimic_test(NAME test_learners_cli_extras SOURCES test_cli_export.cpp test_cli_plot.cpp test_cli_sweep.cpp test_cli_resume.cpp test_cli_diffusion.cpp test_cli_eval.cpp DEPS mimic.checkpoint mimic.core)
 add_dependencies(test_learners_cli_extras mimic)
 
 # Progress on stderr (plain and on a pseudo-terminal), --video and --preset handout, through the binary.
