@@ -150,6 +150,8 @@ int run_cli(const CliArgs& a) {
   if (auto ok = policies::validate(spec_for(o.recipe, 1, 1)); !ok) return bad(ok.error().message);
   o.seed = a.seed;
   o.out_dir = !a.resume.empty() ? a.resume : !a.out.empty() ? a.out : "runs/diffusion_" + o.env + "_" + recipe;
+  // The handout alias also saves its checkpoint under the handout's name (579: policy_env_train_final).
+  if (a.alias) o.handout_checkpoint = "diffusion_" + a.env + "_diffusion_final";
   // Snapshots for --resume (every --resume-every steps, else every 10 s); the snapshot of a
   // resumed run is read and checked before anything is written.
   Resume snapshots(o.out_dir, a.resume_every, a.command);

@@ -256,8 +256,11 @@ core::Expected<RunResult> run(const RunOptions& o, std::ostream& out, std::ostre
   log << "evaluated " << o.eval_episodes << " episodes (" << result.eval.chunks << " chunks, "
       << result.eval.network_calls << " batched network calls) in " << result.eval_seconds << " s\n";
   if (!o.out_dir.empty())
-    if (auto ok = save_run_policy(o.out_dir + "/final.ckpt", eval_policy, policy.params().values(), o); !ok)
-      return ok.error();
+    for (const auto& name : {std::string("final"), o.handout_checkpoint}) {
+      if (name.empty()) continue;
+      if (auto ok = save_run_policy(o.out_dir + "/" + name + ".ckpt", eval_policy, policy.params().values(), o); !ok)
+        return ok.error();
+    }
   print_summary(out, result.eval);
   (void)info;
   return result;

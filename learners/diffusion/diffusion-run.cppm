@@ -30,6 +30,8 @@ struct RunOptions {
   int sampling_steps = 10;          // DDIM steps
   std::uint64_t seed = 0;
   std::string out_dir;              // runs/NAME; empty = nothing written
+  std::string handout_checkpoint;   // the final checkpoint again as out_dir/<name>.ckpt ("" = none), like
+                                    // the other `mimic main` aliases (diffusion_pointmaze_diffusion_final)
   bool print_tests = true;          // the course's per-episode "test k, success …, reward …" lines
   bool bf16 = false;                // evaluate with bfloat16 weights (UnetInfer's bf16 path)
   Resume* resume = nullptr;         // --resume snapshots (diffusion-resume.cpp); null = none

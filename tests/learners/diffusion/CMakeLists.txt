@@ -8,3 +8,7 @@ add_executable(diffusion_experiment diffusion_experiment.cpp)
 target_link_libraries(diffusion_experiment PRIVATE mimic_learners_diffusion)
 mimic_test(NAME test_diffusion_bf16_learning SOURCES test_bf16_learning.cpp
            DEPS mimic.learners.diffusion mimic.envs.registry mimic.policies LABELS learning TIMEOUT 600)
+# The handout alias through the built binary: its handout-named checkpoint.
+mimic_test(NAME test_diffusion_cli SOURCES test_cli_run.cpp DEPS mimic.core)
+target_include_directories(test_diffusion_cli PRIVATE ${PROJECT_SOURCE_DIR}/tests/learners/cli)  # run_mimic.h
+add_dependencies(test_diffusion_cli mimic)
