@@ -80,8 +80,10 @@ core::Expected<std::vector<VideoEpisode>> record_eval_videos(const envs::Env& en
   }
 
   // The evaluation's rollout (mimic.learners.common rollout, policy only), which has no per-step
-  // hook: the same batch, seeds and dense-batch order, so every act() call sees the same rows.
-  const int od = spec.obs_dim, ad = spec.act_dim;
+  // hook: the same batch, seeds and order. Row k stays bound to episode k (a stateful policy, the
+  // diffusion policy, keeps its observation history and action chunk per row); act_active hands a
+  // stateless policy the running rows as one dense batch, exactly as rollout() does.
+  const int ad = spec.act_dim;
   envs::EnvData data = env.make_data(n);
   data.auto_reset = false;
   env.reset(data, o.env_seed);
@@ -93,27 +95,12 @@ core::Expected<std::vector<VideoEpisode>> record_eval_videos(const envs::Env& en
   const auto mode = o.deterministic ? policies::ActMode::deterministic : policies::ActMode::sample;
   std::vector<int> active(static_cast<std::size_t>(n));
   for (int k = 0; k < n; ++k) active[static_cast<std::size_t>(k)] = k;
+  policy.begin_episodes(n, active);
+  std::vector<std::uint8_t> running(static_cast<std::size_t>(n), 1);  // (n) rows whose episode goes on
   std::vector<int> length(static_cast<std::size_t>(n), 0);
-  std::vector<double> step_actions(static_cast<std::size_t>(n) * ad, 0.0), batch_obs, batch_act;
-  std::vector<core::Rng> batch_rng;
+  std::vector<double> step_actions(static_cast<std::size_t>(n) * ad, 0.0);
   for (int t = 0; t < o.episode_length && !active.empty(); ++t) {
-    const int m = static_cast<int>(active.size());
-    std::fill(step_actions.begin(), step_actions.end(), 0.0);
-    batch_obs.resize(static_cast<std::size_t>(m) * od);
-    batch_act.resize(static_cast<std::size_t>(m) * ad);
-    batch_rng.clear();
-    for (int r = 0; r < m; ++r) {
-      const auto ob = env.obs(data, active[static_cast<std::size_t>(r)]);
-      std::copy(ob.begin(), ob.end(), batch_obs.begin() + static_cast<std::ptrdiff_t>(r) * od);
-      batch_rng.push_back(policy_rng[static_cast<std::size_t>(active[static_cast<std::size_t>(r)])]);
-    }
-    policy.act(batch_obs, m, batch_act, mode, batch_rng);
-    for (int r = 0; r < m; ++r) {
-      const int k = active[static_cast<std::size_t>(r)];
-      policy_rng[static_cast<std::size_t>(k)] = batch_rng[static_cast<std::size_t>(r)];
-      std::copy_n(batch_act.begin() + static_cast<std::ptrdiff_t>(r) * ad, ad,
-                  step_actions.begin() + static_cast<std::ptrdiff_t>(k) * ad);
-    }
+    policy.act_active(data.obs, n, step_actions, mode, policy_rng, running);  // finished rows: action 0
     env.step(data, step_actions);
     std::vector<int> still;
     for (int k : active) {
@@ -130,7 +117,8 @@ core::Expected<std::vector<VideoEpisode>> record_eval_videos(const envs::Env& en
           if (auto ok = close(f); !ok) return ok.error();
         }
       }
-      if (!done) still.push_back(k);
+      if (done) running[i] = 0;
+      else still.push_back(k);
     }
     active.swap(still);
   }
