@@ -30,14 +30,17 @@ struct CliArgs {
   bool alias = false;               // invoked as the handout's `mimic main` command
   std::string resume;               // --resume runs/NAME: continue from its resume.ckpt
   int resume_every = 0;             // --resume-every N: a snapshot every N steps (0 = every 10 s)
+  int video = 0;                    // --video N: film the first N final-evaluation episodes (0 = none)
   std::vector<std::string> command; // the command line after `mimic` (recorded in the snapshot)
 };
 
 /// "key  default  meaning" lines for --help-config.
 std::string diffusion_config_keys();
-/// Trains and evaluates; handout lines and the summary on stdout, progress on stderr. Returns 0,
-/// or 2 with one line on stderr for bad input (unknown env, recipe, sampler or --set key, a bad
-/// --resume).
+/// Trains and evaluates; handout lines and the summary on stdout, progress on stderr. With
+/// args.video > 0 the first episodes of the final evaluation are filmed as out/videos/eval_000.mp4, …
+/// (mimic.learners.cli's record_eval_videos on the evaluation's own streams, one "video: …" line on
+/// stderr each). Returns 0, or 2 with one line on stderr for bad input (unknown env, recipe, sampler
+/// or --set key, a bad --resume, --video without ffmpeg or a renderer).
 int run_cli(const CliArgs& args);
 
 /// `mimic eval`'s sampler flags for a diffusion checkpoint; empty / 0 = the run's choice.

@@ -1,11 +1,15 @@
 // The handout's `mimic main --env pointmaze --train diffusion --policy diffusion` through the built
 // binary, on a tiny network (3 demonstrations, 1 epoch, DDIM-3): the checkpoint saved again under
-// the handout's name (diffusion_pointmaze_diffusion_final.ckpt, like the other aliases').
+// the handout's name (diffusion_pointmaze_diffusion_final.ckpt, like the other aliases'), and
+// `--video N` filming the first N final-evaluation episodes with mimic.learners.cli's recorder —
+// the episodes the `test k` lines report (ffprobe checks codec, size, rate and frame count).
 #include <gtest/gtest.h>
 #include <unistd.h>
 
 #include "run_mimic.h"
 
+#include <algorithm>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -37,25 +41,46 @@ std::string read_all(const fs::path& p) {
   return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
 }
 
+bool on_path(const std::string& tool) { return std::system(("command -v " + tool + " >/dev/null 2>&1").c_str()) == 0; }
+
+bool have_ffmpeg() { return on_path("ffmpeg") && on_path("ffprobe"); }
+
 // `mimic main --env <env> --train diffusion --policy diffusion` on a tiny network: 3 demonstrations,
 // the course recipe's single epoch, 3 evaluation episodes sampled with DDIM-3.
-std::vector<std::string> tiny_alias(const std::string& env, const fs::path& out) {
+std::vector<std::string> tiny_alias(const std::string& env, const fs::path& out, bool video) {
   std::vector<std::string> a = {"main", "--env", env, "--train", "diffusion", "--policy", "diffusion", "--recipe",
                                 "course", "--expert-episodes", "3", "--set", "epochs=1", "--set", "down_dims=16,32",
                                 "--set", "embed_dim=16", "--set", "eval_episodes=3", "--sampler", "ddim",
                                 "--sampling-steps", "3", "--out", out.string()};
+  if (video) a.insert(a.end(), {"--video", "2"});
   return a;
 }
 
-const run_mimic::Result& alias_run() {
-  static const run_mimic::Result pointmaze = run_mimic::run(tiny_alias("pointmaze", scratch("pointmaze")));
-  return pointmaze;
+// One run per env shared by the tests; reacher's (dense rewards, so every `test k` line differs) is
+// filmed when ffmpeg is here.
+const run_mimic::Result& alias_run(const std::string& env) {
+  static const run_mimic::Result pointmaze = run_mimic::run(tiny_alias("pointmaze", scratch("pointmaze"), false));
+  static const run_mimic::Result reacher = run_mimic::run(tiny_alias("reacher", scratch("reacher"), have_ffmpeg()));
+  return env == "pointmaze" ? pointmaze : reacher;
+}
+
+// "codec,width,height,pix_fmt,r_frame_rate,frames" of a file's first video stream, as ffprobe says.
+std::string stream_facts(const fs::path& file) {
+  const fs::path facts = file.string() + ".probe";
+  const std::string cmd = "ffprobe -v error -select_streams v:0 -count_frames -show_entries "
+                          "stream=codec_name,width,height,pix_fmt,r_frame_rate,nb_read_frames -of csv=p=0 '" +
+                          file.string() + "' > '" + facts.string() + "'";
+  if (std::system(cmd.c_str()) != 0) return "(ffprobe failed)";
+  std::string text = read_all(facts);
+  fs::remove(facts);
+  while (!text.empty() && text.back() == '\n') text.pop_back();
+  return text;
 }
 
 }  // namespace
 
 TEST(DiffusionCli, HandoutAliasAlsoSavesTheHandoutNamedCheckpoint) {
-  const auto& r = alias_run();
+  const auto& r = alias_run("pointmaze");
   ASSERT_EQ(r.status, 0) << r.err;
   const auto dir = g_scratch.root / "pointmaze";
   ASSERT_TRUE(fs::exists(dir / "final.ckpt"));
@@ -70,3 +95,39 @@ TEST(DiffusionCli, HandoutAliasAlsoSavesTheHandoutNamedCheckpoint) {
   EXPECT_NE(ev.out.find("test 2, success "), std::string::npos) << ev.out;
 }
 
+TEST(DiffusionCli, VideoFilmsTheEpisodesTheTestLinesReport) {
+  if (!have_ffmpeg()) GTEST_SKIP() << "ffmpeg/ffprobe not on PATH";
+  const auto& r = alias_run("reacher");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_TRUE(fs::exists(g_scratch.root / "reacher" / "diffusion_reacher_diffusion_final.ckpt"));
+  const auto videos = g_scratch.root / "reacher" / "videos";
+  std::vector<std::string> names;
+  for (const auto& e : fs::directory_iterator(videos)) names.push_back(e.path().filename().string());
+  std::sort(names.begin(), names.end());
+  ASSERT_EQ(names, (std::vector<std::string>{"eval_000.mp4", "eval_001.mp4"}));  // --video 2 of 3; no temporaries
+  for (int k = 0; k < 2; ++k) {
+    const auto file = videos / names[static_cast<std::size_t>(k)];
+    // The film is the evaluation's episode k: its stderr line repeats stdout's `test k` line (the
+    // reward to 17 digits) and counts the reset and reacher-v4's 50 steps.
+    const std::string head = "test " + std::to_string(k) + ", ";
+    const auto at = r.out.find(head);
+    ASSERT_NE(at, std::string::npos) << r.out;
+    const std::string test_line = r.out.substr(at, r.out.find('\n', at) - at);
+    EXPECT_NE(r.err.find("video: " + file.string() + " (" + test_line + ", 51 frames)"), std::string::npos)
+        << r.err << "\nwanted: " << test_line;
+    EXPECT_EQ(stream_facts(file), "h264,480,480,yuv420p,50/1,51") << file;
+  }
+  EXPECT_EQ(r.out.find("video:"), std::string::npos);  // stdout keeps the handout's lines only
+  EXPECT_EQ(r.out.find("Success rate:"), r.out.rfind("Success rate:"));  // the summary once
+}
+
+TEST(DiffusionCli, VideoWithoutFfmpegIsExitTwoBeforeAnythingIsWritten) {
+  const auto out = scratch("no-ffmpeg");
+  const std::string saved = std::getenv("PATH") ? std::getenv("PATH") : "";
+  ::setenv("PATH", "/nonexistent", 1);  // the child inherits it: no ffmpeg to find
+  const auto r = run_mimic::run(tiny_alias("pointmaze", out, true));
+  ::setenv("PATH", saved.c_str(), 1);
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("--video needs the ffmpeg binary on PATH"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(out));
+}
