@@ -56,6 +56,7 @@ int run(Command which, int argc, char** argv) {
     d.sets = f.sets;
     d.resume = f.resume;  // --resume / --resume-every for diffusion runs (diffusion-integration)
     d.resume_every = f.resume_every;
+    d.video = f.video;  // --video N films the final evaluation's first episodes (diffusion-cli.cpp)
     d.command = mimic_cli::resumable_command(f.command);
     d.alias = alias;
     return diffusion::run_cli(d);
