@@ -18,6 +18,13 @@ if(TARGET mimic_envs_render AND TARGET mimic_policies)
   list(APPEND _cli_sources cli-video.cpp)
   list(APPEND _cli_deps mimic.envs.render mimic.policies)
 endif()
+# The policy-backed Expert of render/serve and checkpoint metadata (partition :actor) join once
+# the policies are built.
+if(TARGET mimic_policies)
+  list(APPEND _cli_interfaces cli-actor.cppm)
+  list(APPEND _cli_sources cli-actor.cpp)
+  list(APPEND _cli_deps mimic.checkpoint mimic.policies)
+endif()
 # A training run's config, folder and periodic evaluation (partitions :run_config, :run_folder,
 # :monitor; used by `mimic train` / `mimic main`) join once the learners and their plots are built.
 if(TARGET mimic_learners_common AND TARGET mimic_learners_plot)
@@ -38,6 +45,9 @@ if(TARGET mimic_envs_render AND TARGET mimic_policies)
 endif()
 if(TARGET mimic_learners_common AND TARGET mimic_learners_plot)
   target_compile_definitions(mimic_learners_cli PUBLIC MIMIC_CLI_HAVE_TRAINING)
+endif()
+if(TARGET mimic_policies)
+  target_compile_definitions(mimic_learners_cli PUBLIC MIMIC_CLI_HAVE_ACTOR)
 endif()
 
 # One cmd-<name>.cpp per subcommand; each registers itself, so a new subcommand is a new file and

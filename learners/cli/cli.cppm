@@ -14,6 +14,9 @@ export import :record;  // collect/replay recording (needs mimic.data)
 #ifdef MIMIC_CLI_HAVE_VIDEO
 export import :video;  // evaluation videos (needs mimic.envs.render and mimic.policies)
 #endif
+#ifdef MIMIC_CLI_HAVE_ACTOR
+export import :actor;  // a trained policy as render's / serve's Expert (needs mimic.policies)
+#endif
 #ifdef MIMIC_CLI_HAVE_TRAINING
 export import :run_config;  // a training run's config and policy spec
 export import :run_folder;  // its runs/NAME/ (needs mimic.learners.common and mimic.learners.plot)

@@ -24,11 +24,6 @@ namespace pol = mimic::policies;
 namespace reg = mimic::envs::registry;
 namespace diff = mimic::learners::diffusion;
 
-std::string meta(const mimic::checkpoint::Checkpoint& c, const std::string& key) {
-  const auto it = c.metadata.find(key);
-  return it == c.metadata.end() ? std::string() : it->second;
-}
-
 int run(int argc, char** argv) {
   CLI::App app{"Evaluate a trained policy with the course protocol (summary lines + Wilson interval).", "mimic eval"};
   std::string path, env_name;
@@ -56,7 +51,7 @@ int run(int argc, char** argv) {
   const auto* ckpt = &loaded->ckpt;
   auto* policy = &loaded->policy;
   const bool diffusion = (*policy)->spec().kind == pol::PolicyKind::diffusion;
-  if (env_name.empty()) env_name = meta(*ckpt, "env");
+  if (env_name.empty()) env_name = cli::checkpoint_meta(*ckpt, "env");
   if (env_name.empty()) {
     return cli::report(core::make_error(core::ErrorCode::invalid_argument, "checkpoint " + path + ": names no env; pass --env"));
   }
@@ -70,14 +65,14 @@ int run(int argc, char** argv) {
                                             std::to_string(spec.obs_dim) + " / act_dim " + std::to_string(spec.act_dim)));
   }
   L::EvalProtocol p;
-  const std::string m_eps = meta(*ckpt, "eval_episodes"), m_len = meta(*ckpt, "episode_length");
+  const std::string m_eps = cli::checkpoint_meta(*ckpt, "eval_episodes"), m_len = cli::checkpoint_meta(*ckpt, "episode_length");
   p.episodes = episodes > 0 ? episodes : (m_eps.empty() ? 100 : std::stoi(m_eps));
   p.episode_length = length > 0 ? length : (m_len.empty() ? spec.max_steps : std::stoi(m_len));
   if (p.episode_length <= 0) {
     return cli::report(core::make_error(core::ErrorCode::invalid_argument, "env " + env_name + " has no time limit; pass --episode-length"));
   }
-  p.deterministic = deterministic || (!stochastic && meta(*ckpt, "eval_deterministic") == "true");
-  p.rule = meta(*ckpt, "eval_success") == "survived" ? L::SuccessRule::survived : L::SuccessRule::final_state;
+  p.deterministic = deterministic || (!stochastic && cli::checkpoint_meta(*ckpt, "eval_deterministic") == "true");
+  p.rule = cli::checkpoint_meta(*ckpt, "eval_success") == "survived" ? L::SuccessRule::survived : L::SuccessRule::final_state;
   // The same streams `mimic train` uses for its final evaluation (kEvalEnv = 5, kEvalPolicy = 6;
   // a diffusion run's are its own), so the run's seed reproduces its final summary.
   p.env_seed = core::mix64(static_cast<std::uint64_t>(seed), 5);

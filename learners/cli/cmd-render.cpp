@@ -5,7 +5,6 @@
 #include <cstdio>
 #include <cstdlib>
 #include <memory>
-#include <span>
 #include <string>
 #include <tuple>
 #include <vector>
@@ -24,32 +23,6 @@ namespace envs = mimic::envs;
 namespace render = mimic::envs::render;
 namespace core = mimic::core;
 namespace pol = mimic::policies;
-
-// A trained policy acting in render's loop like an expert (one env, its own sampling stream).
-class PolicyActor final : public envs::Expert {
- public:
-  PolicyActor(std::unique_ptr<pol::Policy> policy, pol::ActMode mode) : policy_(std::move(policy)), mode_(mode) {}
-  void prepare(int, std::uint64_t seed) override { rng_ = {core::Rng(core::mix64(seed, 0x706f6c696379ull))}; }  // "policy"
-  // A stateful policy (diffusion: observation history, action chunk) starts every episode afresh.
-  void begin_episode(int, std::span<const double>) override {
-    const int row = 0;
-    policy_->begin_episodes(1, std::span<const int>(&row, 1));
-  }
-  void act(int, std::span<const double> obs, std::span<double> action) override {
-    policy_->act(obs, 1, action, mode_, rng_);
-  }
-  [[nodiscard]] const pol::PolicySpec& spec() const { return policy_->spec(); }
-
- private:
-  std::unique_ptr<pol::Policy> policy_;
-  pol::ActMode mode_;
-  std::vector<core::Rng> rng_;  // (1)
-};
-
-std::string metadata(const mimic::checkpoint::Checkpoint& c, const std::string& key) {
-  const auto it = c.metadata.find(key);
-  return it == c.metadata.end() ? std::string() : it->second;
-}
 
 int run(int argc, char** argv) {
   CLI::App app{"Render episodes top-down (cairo) at the env's frame rate: an .mp4 (H.264, yuv420p) or .gif via the "
@@ -89,14 +62,14 @@ int run(int argc, char** argv) {
     if (!file) return cli::report(file.error());
     const auto* ckpt = &file->ckpt;
     auto* policy = &file->policy;
-    if (flags.env.empty()) flags.env = metadata(*ckpt, "env");
+    if (flags.env.empty()) flags.env = cli::checkpoint_meta(*ckpt, "env");
     if (flags.env.empty()) return bad("checkpoint " + checkpoint + ": names no env; pass --env");
     if (flags.max_steps == 0) {
-      const std::string length = metadata(*ckpt, "episode_length");
+      const std::string length = cli::checkpoint_meta(*ckpt, "episode_length");
       if (!length.empty()) flags.max_steps = std::atoi(length.c_str());
     }
-    const bool det = deterministic || (!stochastic && metadata(*ckpt, "eval_deterministic") == "true");
-    policy_actor = std::make_unique<PolicyActor>(std::move(*policy), det ? pol::ActMode::deterministic : pol::ActMode::sample);
+    const bool det = deterministic || (!stochastic && cli::checkpoint_meta(*ckpt, "eval_deterministic") == "true");
+    policy_actor = std::make_unique<cli::PolicyActor>(std::move(*policy), det ? pol::ActMode::deterministic : pol::ActMode::sample);
   } else if (deterministic || stochastic || sampling.given()) {
     return bad("--deterministic, --stochastic, --sampler, --sampling-steps and --bf16 need --checkpoint");
   }
@@ -105,7 +78,7 @@ int run(int argc, char** argv) {
   if (!setup) return cli::report(setup.error());
   if (policy_actor) {
     // The policy must fit the env it is rendered in (sizes are always called obs_dim / act_dim).
-    const pol::PolicySpec& ps = static_cast<PolicyActor*>(policy_actor.get())->spec();
+    const pol::PolicySpec& ps = static_cast<cli::PolicyActor*>(policy_actor.get())->spec();
     const envs::EnvSpec& es = setup->env->spec();
     for (const auto& [what, have, want] : {std::tuple{"obs_dim", ps.obs_dim, es.obs_dim}, std::tuple{"act_dim", ps.act_dim, es.act_dim}}) {
       if (have != want) {

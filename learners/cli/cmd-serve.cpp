@@ -6,7 +6,6 @@
 #include <cstdlib>
 #include <iostream>
 #include <memory>
-#include <span>
 #include <string>
 #include <utility>
 #include <vector>
@@ -22,25 +21,6 @@ namespace {
 namespace cli = mimic::learners::cli;
 namespace core = mimic::core;
 namespace pol = mimic::policies;
-
-// A trained policy behind the Expert interface the session drives (one env, its own stream).
-class PolicyActor final : public mimic::envs::Expert {
- public:
-  PolicyActor(std::unique_ptr<pol::Policy> policy, pol::ActMode mode) : policy_(std::move(policy)), mode_(mode) {}
-  void prepare(int, std::uint64_t seed) override { rng_ = {core::Rng(core::mix64(seed, 0x706f6c696379ull))}; }  // "policy"
-  void begin_episode(int, std::span<const double>) override {
-    const int row = 0;
-    policy_->begin_episodes(1, std::span<const int>(&row, 1));
-  }
-  void act(int, std::span<const double> obs, std::span<double> action) override {
-    policy_->act(obs, 1, action, mode_, rng_);
-  }
-
- private:
-  std::unique_ptr<pol::Policy> policy_;
-  pol::ActMode mode_;
-  std::vector<core::Rng> rng_ = {core::Rng(0)};  // (1)
-};
 
 int run(int argc, char** argv) {
   CLI::App app{"Serve one env over JSON lines: one request per line on stdin, exactly one reply per line on "
@@ -74,10 +54,7 @@ int run(int argc, char** argv) {
     if (!file) return cli::report(file.error());
     const auto* ckpt = &file->ckpt;
     auto* loaded = &file->policy;
-    const auto meta = [&](const char* key) {
-      const auto it = ckpt->metadata.find(key);
-      return it == ckpt->metadata.end() ? std::string() : it->second;
-    };
+    const auto meta = [&](const char* key) { return cli::checkpoint_meta(*ckpt, key); };
     if (flags.env.empty()) flags.env = meta("env");
     if (flags.max_steps == 0 && !meta("episode_length").empty()) flags.max_steps = std::atoi(meta("episode_length").c_str());
     mode = deterministic || (!stochastic && meta("eval_deterministic") == "true") ? pol::ActMode::deterministic
@@ -104,7 +81,7 @@ int run(int argc, char** argv) {
   target.no_expert_reason = setup->no_expert_reason;
   target.goal_offset = setup->info.goal_offset;
   target.expert_seed = seed;
-  if (policy) target.policy = std::make_unique<PolicyActor>(std::move(policy), mode);
+  if (policy) target.policy = std::make_unique<cli::PolicyActor>(std::move(policy), mode);
   target.policy_name = policy_name;
   std::ios::sync_with_stdio(false);
   cli::ServeSession session(std::move(target));

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "../common/fake_env.h"
+#include "../common/learner_fixture.h"
 import mimic.core;
 import mimic.policies;
 import mimic.learners.common;
@@ -18,30 +19,9 @@ namespace {
 L::Transitions demos(int episodes) {
   fake::Point env(30);
   fake::PointExpert expert;
-  L::RolloutOptions o;
-  o.episodes = episodes;
-  o.episode_length = 30;
-  o.env_seed = 3;
-  return L::stack_paths(L::rollout(env, nullptr, &expert, o), 2, 2);
+  return L::stack_paths(L::rollout(env, nullptr, &expert, fixture::demo_options(episodes, 30, 3)), 2, 2);
 }
-std::unique_ptr<policies::Policy> gaussian() {
-  policies::PolicySpec s;
-  s.kind = policies::PolicyKind::gaussian;
-  s.obs_dim = 2;
-  s.act_dim = 2;
-  s.hidden_dim = 32;
-  auto p = policies::make_policy(s);
-  core::Rng r(1);
-  (*p)->init(r);
-  return std::move(*p);
-}
-std::string read_all(std::FILE* f) {
-  std::rewind(f);
-  std::string s;
-  char buf[4096];
-  while (std::size_t n = std::fread(buf, 1, sizeof buf, f)) s.append(buf, n);
-  return s;
-}
+std::unique_ptr<policies::Policy> gaussian() { return fixture::point_policy(policies::PolicyKind::gaussian, 1); }
 }  // namespace
 
 TEST(Bc, EpochLoopPrintsTheHandoutLinesAndDropsThePartialBatch) {
@@ -63,7 +43,7 @@ TEST(Bc, EpochLoopPrintsTheHandoutLinesAndDropsThePartialBatch) {
   EXPECT_EQ(hooks, 12);
   EXPECT_EQ(r->steps, 48);
   EXPECT_LT(r->epoch_losses.back(), r->epoch_losses.front());
-  const std::string text = read_all(out);
+  const std::string text = fixture::read_all(out);
   std::fclose(out);
   EXPECT_EQ(text.substr(0, 10), "[0] loss: ");
   EXPECT_NE(text.find("\n[11] loss: "), std::string::npos);
@@ -84,7 +64,7 @@ TEST(Bc, Log571DividesTheRunningLossByTenEveryFiftyEpochs) {
   core::Rng order(2);
   auto r = L::bc::train_bc(*p, data, o, order, out);
   ASSERT_TRUE(r);
-  const std::string text = read_all(out);
+  const std::string text = fixture::read_all(out);
   std::fclose(out);
   char want[64];
   std::snprintf(want, sizeof want, "[0] loss: %.8f\n", r->epoch_losses[0] * 4 / 10);

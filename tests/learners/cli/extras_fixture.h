@@ -2,9 +2,9 @@
 // (removed at exit) and a tiny training run made with the built `mimic` binary.
 #pragma once
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include "run_mimic.h"
+#include "../common/scratch_dir.h"
 
 #include <filesystem>
 #include <fstream>
@@ -14,24 +14,7 @@
 
 namespace extras {
 
-inline std::filesystem::path scratch() {
-  static const auto root = [] {
-    auto dir = std::filesystem::temp_directory_path() / ("mimic-cli-extras-" + std::to_string(::getpid()));
-    std::filesystem::remove_all(dir);
-    std::filesystem::create_directories(dir);
-    struct Cleanup : ::testing::Environment {
-      std::filesystem::path dir;
-      explicit Cleanup(std::filesystem::path d) : dir(std::move(d)) {}
-      void TearDown() override {
-        std::error_code ec;
-        std::filesystem::remove_all(dir, ec);
-      }
-    };
-    ::testing::AddGlobalTestEnvironment(new Cleanup(dir));
-    return dir;
-  }();
-  return root;
-}
+inline std::filesystem::path scratch() { return scratch_dir::per_process("mimic-cli-extras"); }
 
 inline std::string slurp(const std::filesystem::path& p) {
   std::ifstream in(p, std::ios::binary);

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "fake_env.h"
+#include "learner_fixture.h"
 import mimic.core;
 import mimic.envs.api;
 import mimic.envs.point_maze;
@@ -19,10 +20,7 @@ namespace pm = mimic::envs::point_maze;
 TEST(CarryOver, StatelessExpertGivesTheBatchedPathsThroughOneSlot) {
   fake::Point env(20);
   fake::PointExpert expert;
-  L::RolloutOptions o;
-  o.episodes = 5;
-  o.episode_length = 20;
-  o.env_seed = 11;
+  auto o = fixture::demo_options(5, 20, 11);
   o.expert_seed = 3;
   const auto batched = L::rollout(env, nullptr, &expert, o);
   o.expert_carry_over = true;
@@ -46,10 +44,7 @@ TEST(CarryOver, StatelessExpertGivesTheBatchedPathsThroughOneSlot) {
 TEST(CarryOver, CourseControllerPointsAtTheGoalAfterTheFirstEpisode) {
   const auto env = pm::make_point_maze_course();
   const auto expert = pm::make_course_expert();
-  L::RolloutOptions o;
-  o.episodes = 4;
-  o.episode_length = 300;
-  o.env_seed = 21;
+  auto o = fixture::demo_options(4, 300, 21);
   o.expert_seed = 22;
   const auto reset = L::rollout(*env, nullptr, expert.get(), o);
   o.expert_carry_over = true;

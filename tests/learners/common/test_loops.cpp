@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "fake_env.h"
+#include "learner_fixture.h"
 import mimic.core;
 import mimic.optim;
 import mimic.policies;
@@ -14,29 +15,10 @@ import mimic.learners.common;
 using namespace mimic;
 namespace L = mimic::learners;
 
-namespace {
-std::unique_ptr<policies::Policy> make(policies::PolicyKind kind, std::uint64_t seed) {
-  policies::PolicySpec s;
-  s.kind = kind;
-  s.obs_dim = 2;
-  s.act_dim = 2;
-  s.hidden_dim = 32;
-  s.hidden_depth = 2;
-  auto p = policies::make_policy(s);
-  EXPECT_TRUE(p);
-  core::Rng rng(seed);
-  (*p)->init(rng);
-  return std::move(*p);
-}
-}  // namespace
-
 TEST(Rollout, ExpertDemonstrationsAndSeededResets) {
   fake::Point env(20);
   fake::PointExpert expert;
-  L::RolloutOptions o;
-  o.episodes = 4;
-  o.episode_length = 20;
-  o.env_seed = 5;
+  auto o = fixture::demo_options(4, 20, 5);
   auto a = L::rollout(env, nullptr, &expert, o);
   auto b = L::rollout(env, nullptr, &expert, o);
   ASSERT_EQ(a.size(), 4u);
@@ -56,11 +38,8 @@ TEST(Rollout, ExpertDemonstrationsAndSeededResets) {
 TEST(Rollout, LabelsEveryVisitedStateOnceAndStopsAtTermination) {
   fake::Point env(50, /*terminate_radius=*/0.2);
   fake::PointExpert expert;
-  auto policy = make(policies::PolicyKind::gaussian, 1);
-  L::RolloutOptions o;
-  o.episodes = 3;
-  o.episode_length = 50;
-  o.env_seed = 9;
+  auto policy = fixture::point_policy(policies::PolicyKind::gaussian, 1);
+  auto o = fixture::demo_options(3, 50, 9);
   o.policy_seed = 4;
   o.label = true;
   auto paths = L::rollout(env, policy.get(), &expert, o);
@@ -97,15 +76,11 @@ TEST(Evaluate, SummaryLinesUsePythonFormatting) {
 TEST(Trainer, BcOnDemonstrationsSolvesTheFakeTaskDeterministically) {
   fake::Point env(30);
   fake::PointExpert expert;
-  L::RolloutOptions o;
-  o.episodes = 20;
-  o.episode_length = 30;
-  o.env_seed = 1;
-  auto demos = L::rollout(env, nullptr, &expert, o);
+  auto demos = L::rollout(env, nullptr, &expert, fixture::demo_options(20, 30, 1));
   auto data = L::stack_paths(demos, 2, 2);
   EXPECT_EQ(data.size(), 600);
   auto run = [&]() {
-    auto policy = make(policies::PolicyKind::mlp, 3);
+    auto policy = fixture::point_policy(policies::PolicyKind::mlp, 3);
     L::Trainer trainer(*policy, optim::adam(1e-3));
     core::Rng order(2);
     double first = 0, last = 0;
@@ -128,7 +103,7 @@ TEST(Trainer, BcOnDemonstrationsSolvesTheFakeTaskDeterministically) {
 }
 
 TEST(Trainer, NanLossStopsWithANumericErrorBeforeStepping) {
-  auto policy = make(policies::PolicyKind::gaussian, 3);
+  auto policy = fixture::point_policy(policies::PolicyKind::gaussian, 3);
   L::Trainer trainer(*policy, optim::adam(1e-3));
   std::vector<float> obs = {std::nanf(""), 0.0f}, act = {0.0f, 0.0f};
   const auto before = policy->params().hash();

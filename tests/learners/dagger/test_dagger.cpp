@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "../common/fake_env.h"
+#include "../common/learner_fixture.h"
 import mimic.core;
 import mimic.policies;
 import mimic.learners.common;
@@ -14,20 +15,6 @@ import mimic.learners.dagger;
 using namespace mimic;
 namespace L = mimic::learners;
 namespace D = mimic::learners::dagger;
-
-namespace {
-std::unique_ptr<policies::Policy> gaussian() {
-  policies::PolicySpec s;
-  s.kind = policies::PolicyKind::gaussian;
-  s.obs_dim = 2;
-  s.act_dim = 2;
-  s.hidden_dim = 32;
-  auto p = policies::make_policy(s);
-  core::Rng r(1);
-  (*p)->init(r);
-  return std::move(*p);
-}
-}  // namespace
 
 TEST(Dagger, BetaSchedules) {
   D::DaggerOptions o;
@@ -44,13 +31,9 @@ TEST(Dagger, BetaSchedules) {
 TEST(Dagger, AggregatesRelabelledRolloutsAndPrintsTheHandoutLines) {
   fake::Point env(20);
   fake::PointExpert expert;
-  L::RolloutOptions demo;
-  demo.episodes = 2;
-  demo.episode_length = 20;
-  demo.env_seed = 1;
-  auto data = L::stack_paths(L::rollout(env, nullptr, &expert, demo), 2, 2);
+  auto data = L::stack_paths(L::rollout(env, nullptr, &expert, fixture::demo_options(2, 20, 1)), 2, 2);
   ASSERT_EQ(data.size(), 40);
-  auto p = gaussian();
+  auto p = fixture::point_policy(policies::PolicyKind::gaussian, 1);
   D::DaggerOptions o;
   o.num_dagger_iters = 4;
   o.epochs_per_iter = 3;
@@ -75,10 +58,7 @@ TEST(Dagger, AggregatesRelabelledRolloutsAndPrintsTheHandoutLines) {
     }
   }
   for (int k = 0; k < 5; ++k) EXPECT_EQ(expert.calls[k], 20);  // last round: once per visited state
-  std::rewind(out);
-  std::string text;
-  char buf[4096];
-  while (std::size_t n = std::fread(buf, 1, sizeof buf, out)) text.append(buf, n);
+  const std::string text = fixture::read_all(out);
   std::fclose(out);
   // 40 // 16 = 2 batches in round 0: "[1,     2] loss: ..."
   EXPECT_EQ(text.substr(0, 17), "[1,     2] loss: ");

@@ -4,11 +4,12 @@
 #include <cairo.h>
 
 #include <cstdint>
+#include <cstdlib>
 #include <filesystem>
-#include <gtest/gtest.h>
-#include <unistd.h>
 #include <string>
 #include <vector>
+
+#include "../common/scratch_dir.h"
 
 namespace png_probe {
 
@@ -57,22 +58,6 @@ inline int count(const Image& img, int r, int g, int b) {
 }
 
 // This process's scratch folder under the temp dir, removed when the test program ends.
-inline std::filesystem::path scratch_root() {
-  static const auto root = [] {
-    auto dir = std::filesystem::temp_directory_path() / ("mimic-plot-test-" + std::to_string(::getpid()));
-    std::filesystem::create_directories(dir);
-    struct Cleanup : ::testing::Environment {
-      std::filesystem::path dir;
-      explicit Cleanup(std::filesystem::path d) : dir(std::move(d)) {}
-      void TearDown() override {
-        std::error_code ec;
-        std::filesystem::remove_all(dir, ec);
-      }
-    };
-    ::testing::AddGlobalTestEnvironment(new Cleanup(dir));
-    return dir;
-  }();
-  return root;
-}
+inline std::filesystem::path scratch_root() { return scratch_dir::per_process("mimic-plot-test"); }
 
 }  // namespace png_probe

@@ -8,4 +8,4 @@ endif()
 mimic_test(NAME test_pg_dump SOURCES test_pg_dump.cpp DEPS mimic.learners.reinforce mimic.learners.common mimic.envs.registry mimic.policies mimic.nn mimic.optim)
 # Golden: five iterations of the 571 loop end on PyTorch's weights (testdata/course/pg571_torch_replay.npz).
 mimic_test(NAME test_pg_torch_replay SOURCES test_pg_torch_replay.cpp
-  DEPS mimic.learners.reinforce mimic.envs.registry mimic.policies mimic.nn mimic.checkpoint mimic.core LABELS golden)
+  DEPS mimic.learners.reinforce mimic.learners.common mimic.envs.registry mimic.policies mimic.nn mimic.checkpoint mimic.core LABELS golden)

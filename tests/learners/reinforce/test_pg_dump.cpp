@@ -7,6 +7,8 @@
 #include <memory>
 #include <string>
 #include <vector>
+
+#include "../common/learner_fixture.h"
 import mimic.core;
 import mimic.envs.api;
 import mimic.envs.registry;
@@ -34,20 +36,7 @@ TEST(ReinforceDump, DISABLED_OneIteration) {
   ASSERT_NE(dir, nullptr);
   const int epochs = std::atoi(std::getenv("MIMIC_PG_EPOCHS") ? std::getenv("MIMIC_PG_EPOCHS") : "5");
   auto env = std::move(envs::registry::make_env("inverted-pendulum-v4").value());
-  policies::PolicySpec s;
-  s.kind = policies::PolicyKind::gaussian;
-  s.obs_dim = 4;
-  s.act_dim = 1;
-  s.hidden_dim = 64;
-  s.gaussian.clamp_log_std = false;
-  s.gaussian.std_eps = 0.0f;
-  auto p = std::move(policies::make_policy(s).value());
-  policies::PolicySpec bs = s;
-  bs.kind = policies::PolicyKind::mlp;
-  auto b = std::move(policies::make_policy(bs).value());
-  core::Rng r1(11), r2(12);
-  p->init(r1);
-  b->init(r2);
+  auto [p, b] = fixture::rl_pair(4, 1, 64, 11, 12);
   const std::string d(dir);
   std::FILE* f = std::fopen((d + "/init.bin").c_str(), "wb");
   dump_params(f, *p);

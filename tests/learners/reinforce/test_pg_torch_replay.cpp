@@ -12,6 +12,8 @@
 #include <memory>
 #include <string>
 #include <vector>
+
+#include "../common/learner_fixture.h"
 import mimic.core;
 import mimic.checkpoint;
 import mimic.envs.api;
@@ -35,19 +37,8 @@ struct Trained {
 // that a wrong loop is detected.
 Trained train(int baseline_epochs) {
   auto env = std::move(envs::registry::make_env("inverted-pendulum-v4").value());
-  policies::PolicySpec s;  // RLPolicy mlp(4, 64, 2, 2): σ = exp(logσ), no clamp, no eps
-  s.kind = policies::PolicyKind::gaussian;
-  s.obs_dim = 4;
-  s.act_dim = 1;
-  s.hidden_dim = 64;
-  s.gaussian.clamp_log_std = false;
-  s.gaussian.std_eps = 0.0f;
-  policies::PolicySpec bs = s;  // RLBaseline mlp(4, 64, 1, 2)
-  bs.kind = policies::PolicyKind::mlp;
-  Trained r{std::move(policies::make_policy(s).value()), std::move(policies::make_policy(bs).value()), {}};
-  core::Rng r1(11), r2(12);
-  r.policy->init(r1);
-  r.baseline->init(r2);
+  auto pair = fixture::rl_pair(4, 1, 64, 11, 12);  // RLPolicy mlp(4, 64, 2, 2) and RLBaseline mlp(4, 64, 1, 2)
+  Trained r{std::move(pair.policy), std::move(pair.baseline), {}};
   R::ReinforceOptions o;
   o.num_iters = 5;
   o.baseline_epochs = baseline_epochs;

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "../common/fake_env.h"
+#include "../common/learner_fixture.h"
 import mimic.core;
 import mimic.policies;
 import mimic.learners.common;
@@ -29,21 +30,7 @@ TEST(Reinforce, ReturnsToGoAndPopulationStdNormalisation) {
 // On the fake point task (reward −distance) the policy gradient improves the mean return.
 TEST(Reinforce, ImprovesTheMeanReturnAndLogsEveryTenIterations) {
   fake::Point env(20);
-  policies::PolicySpec s;
-  s.kind = policies::PolicyKind::gaussian;
-  s.obs_dim = 2;
-  s.act_dim = 2;
-  s.hidden_dim = 32;
-  s.gaussian.clamp_log_std = false;
-  s.gaussian.std_eps = 0.0f;
-  auto p = std::move(policies::make_policy(s).value());
-  policies::PolicySpec bs = s;
-  bs.kind = policies::PolicyKind::mlp;
-  bs.act_dim = 1;
-  auto b = std::move(policies::make_policy(bs).value());
-  core::Rng r1(1), r2(2);
-  p->init(r1);
-  b->init(r2);
+  auto [p, b] = fixture::rl_pair(2, 2, 32, 1, 2);
   R::ReinforceOptions o;
   o.num_iters = 60;
   o.num_trajs = 20;
@@ -58,10 +45,7 @@ TEST(Reinforce, ImprovesTheMeanReturnAndLogsEveryTenIterations) {
   for (int i = 0; i < 10; ++i) first += res->mean_returns[i] / 10;
   for (int i = 50; i < 60; ++i) last += res->mean_returns[i] / 10;
   EXPECT_GT(last, first);
-  std::rewind(out);
-  std::string text;
-  char buf[4096];
-  while (std::size_t n = std::fread(buf, 1, sizeof buf, out)) text.append(buf, n);
+  const std::string text = fixture::read_all(out);
   std::fclose(out);
   EXPECT_EQ(text.substr(0, 12), "Episode: 0, ");
   EXPECT_NE(text.find("Episode: 50, reward: "), std::string::npos);
