@@ -1,4 +1,5 @@
 module;
+#include <algorithm>
 #include <chrono>
 #include <cstdint>
 #include <cstdio>
@@ -30,33 +31,70 @@ namespace ck = checkpoint;
 using core::ErrorCode;
 using core::make_error;
 
-std::string repr(double v) {
-  char buf[40];
-  std::snprintf(buf, sizeof buf, "%.17g", v);
-  return buf;
-}
-
-void put_net(ck::Checkpoint& c, const std::string& net, policies::Policy& p, Trainer& t) {
-  const auto values = p.params().values();
-  c.parameters.push_back(ck::NamedTensor::from_f32(net + ".values", {static_cast<std::int64_t>(values.size())}, values));
-  for (const auto& view : t.optimizer().state()) {
-    c.optimizer.tensors.push_back(ck::NamedTensor::from_f32(net + ".opt." + std::string(view.name),
-                                                            {static_cast<std::int64_t>(view.values.size())}, view.values));
-  }
-  const auto& perm = t.permutation();
-  c.optimizer.tensors.push_back(ck::NamedTensor::from_i64(net + ".perm", {static_cast<std::int64_t>(perm.size())}, perm));
-  c.optimizer.counters[net + ".opt.t"] = t.optimizer().step_count();
-  c.optimizer.counters[net + ".steps"] = t.steps();
-  c.optimizer.counters[net + ".perm_pos"] = t.permutation_position();
-}
-
 const ck::NamedTensor* need(std::span<const ck::NamedTensor> list, const std::string& name, core::Error& err) {
   const ck::NamedTensor* t = ck::find_tensor(list, name);
   if (!t) err = make_error(ErrorCode::mismatch, "resume snapshot has no '" + name + "' (saved by another algorithm?)");
   return t;
 }
 
-core::Expected<void> get_f32(std::span<const ck::NamedTensor> list, const std::string& name, std::span<float> out) {
+std::string meta(const ck::Checkpoint& c, const std::string& key) {
+  const auto it = c.metadata.find(key);
+  return it == c.metadata.end() ? std::string() : it->second;
+}
+
+core::Expected<void> get_trained_net(const ck::Checkpoint& c, const std::string& net, policies::Policy& p, Trainer& t) {
+  auto got = get_net(c, net, p.params().values(), t.optimizer());
+  if (!got) return got.error();
+  t.restore(got->steps, std::move(got->permutation), got->position);
+  return {};
+}
+
+}  // namespace
+
+std::string path_in(const std::string& dir) { return dir + "/" + kFileName; }
+
+std::string exact_text(double v) {
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  return buf;
+}
+
+void put_net(ck::Checkpoint& c, const std::string& net, std::span<const float> values, optim::Optimizer& opt,
+             std::int64_t steps, std::span<const std::int64_t> permutation, std::int64_t position) {
+  c.parameters.push_back(ck::NamedTensor::from_f32(net + ".values", {static_cast<std::int64_t>(values.size())}, values));
+  for (const auto& view : opt.state()) {
+    c.optimizer.tensors.push_back(ck::NamedTensor::from_f32(net + ".opt." + std::string(view.name),
+                                                            {static_cast<std::int64_t>(view.values.size())}, view.values));
+  }
+  c.optimizer.tensors.push_back(
+      ck::NamedTensor::from_i64(net + ".perm", {static_cast<std::int64_t>(permutation.size())}, permutation));
+  c.optimizer.counters[net + ".opt.t"] = opt.step_count();
+  c.optimizer.counters[net + ".steps"] = steps;
+  c.optimizer.counters[net + ".perm_pos"] = position;
+}
+
+core::Expected<NetProgress> get_net(const ck::Checkpoint& c, const std::string& net, std::span<float> values,
+                                    optim::Optimizer& opt) {
+  if (auto ok = read_f32(c.parameters, net + ".values", values); !ok) return ok.error();
+  for (const auto& view : opt.state()) {
+    if (auto ok = read_f32(c.optimizer.tensors, net + ".opt." + std::string(view.name), view.values); !ok) return ok.error();
+  }
+  auto opt_t = read_counter(c, net + ".opt.t");
+  auto steps = read_counter(c, net + ".steps");
+  auto pos = read_counter(c, net + ".perm_pos");
+  if (!opt_t) return opt_t.error();
+  if (!steps) return steps.error();
+  if (!pos) return pos.error();
+  core::Error err;
+  const ck::NamedTensor* perm = need(c.optimizer.tensors, net + ".perm", err);
+  if (!perm) return err;
+  if (perm->dtype != ck::DType::i64) return make_error(ErrorCode::mismatch, "resume snapshot '" + net + ".perm' is not int64");
+  const auto pv = perm->i64();
+  opt.set_step_count(*opt_t);
+  return NetProgress{*steps, std::vector<std::int64_t>(pv.begin(), pv.end()), *pos};
+}
+
+core::Expected<void> read_f32(std::span<const ck::NamedTensor> list, const std::string& name, std::span<float> out) {
   core::Error err;
   const ck::NamedTensor* t = need(list, name, err);
   if (!t) return err;
@@ -70,48 +108,39 @@ core::Expected<void> get_f32(std::span<const ck::NamedTensor> list, const std::s
   return {};
 }
 
-core::Expected<std::int64_t> counter(const ck::Checkpoint& c, const std::string& name) {
+core::Expected<std::int64_t> read_counter(const ck::Checkpoint& c, const std::string& name) {
   const auto it = c.optimizer.counters.find(name);
   if (it == c.optimizer.counters.end()) return make_error(ErrorCode::mismatch, "resume snapshot has no counter '" + name + "'");
   return it->second;
 }
 
-core::Expected<void> get_net(const ck::Checkpoint& c, const std::string& net, policies::Policy& p, Trainer& t) {
-  if (auto ok = get_f32(c.parameters, net + ".values", p.params().values()); !ok) return ok;
-  for (const auto& view : t.optimizer().state()) {
-    if (auto ok = get_f32(c.optimizer.tensors, net + ".opt." + std::string(view.name), view.values); !ok) return ok;
-  }
-  auto opt_t = counter(c, net + ".opt.t");
-  auto steps = counter(c, net + ".steps");
-  auto pos = counter(c, net + ".perm_pos");
-  if (!opt_t) return opt_t.error();
-  if (!steps) return steps.error();
-  if (!pos) return pos.error();
-  core::Error err;
-  const ck::NamedTensor* perm = need(c.optimizer.tensors, net + ".perm", err);
-  if (!perm) return err;
-  if (perm->dtype != ck::DType::i64) return make_error(ErrorCode::mismatch, "resume snapshot '" + net + ".perm' is not int64");
-  const auto pv = perm->i64();
-  t.optimizer().set_step_count(*opt_t);
-  t.restore(*steps, std::vector<std::int64_t>(pv.begin(), pv.end()), *pos);
-  return {};
+core::Expected<double> read_exact(const ck::Checkpoint& c, const std::string& name) {
+  const auto it = c.metadata.find(name);
+  if (it == c.metadata.end()) return make_error(ErrorCode::mismatch, "resume snapshot has no '" + name + "'");
+  return std::strtod(it->second.c_str(), nullptr);
 }
 
-std::string meta(const ck::Checkpoint& c, const std::string& key) {
-  const auto it = c.metadata.find(key);
-  return it == c.metadata.end() ? std::string() : it->second;
+core::Expected<void> write_snapshot(const std::string& path, ck::Checkpoint& c, std::int64_t next,
+                                    const std::vector<std::string>& command, const core::Rng& order) {
+  std::string joined;
+  for (std::size_t i = 0; i < command.size(); ++i) joined += (i ? "\n" : "") + command[i];
+  c.metadata["resume.next"] = std::to_string(next);
+  c.metadata["resume.command"] = joined;
+  c.rng_states["order"] = order.state();
+  return ck::write_checkpoint(path, c);
 }
-
-}  // namespace
 
 core::Expected<void> save(const std::string& path, const Loop& loop, const Progress& progress) {
   core::check(loop.policy && loop.trainer && loop.order, "resume::save: policy, trainer and order are required");
   ck::Checkpoint c;
   c.architecture = policies::spec_to_json(loop.policy->spec());
-  put_net(c, "policy", *loop.policy, *loop.trainer);
+  auto put_trained_net = [&c](const std::string& net, policies::Policy& p, Trainer& t) {
+    put_net(c, net, p.params().values(), t.optimizer(), t.steps(), t.permutation(), t.permutation_position());
+  };
+  put_trained_net("policy", *loop.policy, *loop.trainer);
   if (loop.baseline) {
     core::check(loop.baseline_trainer != nullptr, "resume::save: a baseline needs its trainer");
-    put_net(c, "baseline", *loop.baseline, *loop.baseline_trainer);
+    put_trained_net("baseline", *loop.baseline, *loop.baseline_trainer);
   }
   if (loop.data) {
     const auto& d = *loop.data;
@@ -119,16 +148,11 @@ core::Expected<void> save(const std::string& path, const Loop& loop, const Progr
     c.optimizer.tensors.push_back(ck::NamedTensor::from_f32("dagger.obs", {n, d.obs_dim}, d.obs));
     c.optimizer.tensors.push_back(ck::NamedTensor::from_f32("dagger.actions", {n, d.act_dim}, d.actions));
   }
-  c.rng_states["order"] = loop.order->state();
-  std::string command;
-  for (std::size_t i = 0; i < progress.command.size(); ++i) command += (i ? "\n" : "") + progress.command[i];
-  c.metadata = {{"resume.next", std::to_string(progress.next)},
-                {"resume.best", repr(progress.best)},
+  c.metadata = {{"resume.best", exact_text(progress.best)},
                 {"resume.saved_best", progress.saved_best ? "true" : "false"},
                 {"resume.last_good_epoch", std::to_string(progress.last_good_epoch)},
-                {"resume.metrics_csv", progress.metrics_csv},
-                {"resume.command", command}};
-  return ck::write_checkpoint(path, c);
+                {"resume.metrics_csv", progress.metrics_csv}};
+  return write_snapshot(path, c, progress.next, progress.command, *loop.order);
 }
 
 core::Expected<Snapshot> load(const std::string& path) {
@@ -158,10 +182,10 @@ core::Expected<Snapshot> load(const std::string& path) {
 
 core::Expected<void> restore(const Snapshot& s, const Loop& loop) {
   core::check(loop.policy && loop.trainer && loop.order, "resume::restore: policy, trainer and order are required");
-  if (auto ok = get_net(s.ckpt, "policy", *loop.policy, *loop.trainer); !ok) return ok;
+  if (auto ok = get_trained_net(s.ckpt, "policy", *loop.policy, *loop.trainer); !ok) return ok;
   if (loop.baseline) {
     core::check(loop.baseline_trainer != nullptr, "resume::restore: a baseline needs its trainer");
-    if (auto ok = get_net(s.ckpt, "baseline", *loop.baseline, *loop.baseline_trainer); !ok) return ok;
+    if (auto ok = get_trained_net(s.ckpt, "baseline", *loop.baseline, *loop.baseline_trainer); !ok) return ok;
   }
   if (loop.data) {
     core::Error err;

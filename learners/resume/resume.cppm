@@ -1,10 +1,13 @@
 module;
 #include <chrono>
+#include <cstdint>
+#include <span>
 #include <string>
 #include <vector>
 export module mimic.learners.resume;
 import mimic.core;
 import mimic.checkpoint;
+import mimic.optim;
 import mimic.policies;
 import mimic.learners.common;
 
@@ -39,6 +42,8 @@ struct Snapshot {
 
 /// The snapshot's file name inside a run folder.
 inline constexpr const char* kFileName = "resume.ckpt";
+/// The snapshot of run folder `dir`: dir/resume.ckpt.
+std::string path_in(const std::string& dir);
 
 /// Writes the snapshot to `path` atomically (temp + fsync + rename): a SIGKILL at any moment
 /// leaves either the previous snapshot or this one. Whole parameter slabs are stored, so a
@@ -52,6 +57,43 @@ core::Expected<Snapshot> load(const std::string& path);
 /// permutation, the data-order RNG and DAgger's data. A snapshot of another architecture or
 /// algorithm is ErrorCode::mismatch naming the first entry that does not fit.
 core::Expected<void> restore(const Snapshot& snapshot, const Loop& loop);
+
+// The envelope every snapshot shares, for loops with their own payload (mimic.learners.diffusion):
+// they fill a Checkpoint with these building blocks and seal it with write_snapshot, and load()
+// reads it like any other (its "resume.next", "resume.command" and "order").
+
+/// A double as text that reads back bitwise ("%.17g").
+std::string exact_text(double v);
+
+/// One network's training state under "<net>.": the whole parameter slab ("<net>.values"), the
+/// optimiser's moments ("<net>.opt.<state>") and step count, the step count of its loop, and the
+/// minibatch permutation with its cursor.
+void put_net(checkpoint::Checkpoint& c, const std::string& net, std::span<const float> values, optim::Optimizer& opt,
+             std::int64_t steps, std::span<const std::int64_t> permutation, std::int64_t position);
+
+/// What get_net hands back for the loop to restore itself (its step count, permutation, cursor).
+struct NetProgress {
+  std::int64_t steps = 0;
+  std::vector<std::int64_t> permutation;  // (n) the current epoch's order
+  std::int64_t position = 0;              // next position in it
+};
+/// Reads put_net's entries: copies the slab into `values` and the moments and step count into
+/// `opt`. A missing entry or one of another size is ErrorCode::mismatch naming it.
+core::Expected<NetProgress> get_net(const checkpoint::Checkpoint& c, const std::string& net, std::span<float> values,
+                                    optim::Optimizer& opt);
+
+/// Copies the float32 entry `name` of `list` into `out`; missing or of another size: ErrorCode::mismatch.
+core::Expected<void> read_f32(std::span<const checkpoint::NamedTensor> list, const std::string& name, std::span<float> out);
+/// The optimizer counter `name`; missing: ErrorCode::mismatch.
+core::Expected<std::int64_t> read_counter(const checkpoint::Checkpoint& c, const std::string& name);
+/// The metadata entry `name` written with exact_text; missing: ErrorCode::mismatch.
+core::Expected<double> read_exact(const checkpoint::Checkpoint& c, const std::string& name);
+
+/// Seals `c` as a snapshot — "resume.next" = next, "resume.command" (the arguments joined by
+/// '\n'), the data-order RNG state "order" — and writes it to `path` atomically (temp + fsync +
+/// rename), so a SIGKILL at any moment leaves either the previous snapshot or this one.
+core::Expected<void> write_snapshot(const std::string& path, checkpoint::Checkpoint& c, std::int64_t next,
+                                    const std::vector<std::string>& command, const core::Rng& order);
 
 /// When a loop writes its snapshot: after every `every` units (epochs, rounds, iterations), or
 /// with every == 0 once `seconds` of wall time have passed since the last one. Skipped after the
