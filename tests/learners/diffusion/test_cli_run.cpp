@@ -56,13 +56,10 @@ std::vector<std::string> tiny_alias(const std::string& env, const fs::path& out,
   return a;
 }
 
-// One run per env shared by the tests; reacher's (dense rewards, so every `test k` line differs) is
-// filmed when ffmpeg is here.
-const run_mimic::Result& alias_run(const std::string& env) {
-  static const run_mimic::Result pointmaze = run_mimic::run(tiny_alias("pointmaze", scratch("pointmaze"), false));
-  static const run_mimic::Result reacher = run_mimic::run(tiny_alias("reacher", scratch("reacher"), have_ffmpeg()));
-  return env == "pointmaze" ? pointmaze : reacher;
-}
+// The handout's own command, unfilmed.
+run_mimic::Result pointmaze_run() { return run_mimic::run(tiny_alias("pointmaze", scratch("pointmaze"), false)); }
+// Reacher's (dense rewards, so every `test k` line differs), filmed.
+run_mimic::Result filmed_reacher_run() { return run_mimic::run(tiny_alias("reacher", scratch("reacher"), true)); }
 
 // "codec,width,height,pix_fmt,r_frame_rate,frames" of a file's first video stream, as ffprobe says.
 std::string stream_facts(const fs::path& file) {
@@ -80,7 +77,7 @@ std::string stream_facts(const fs::path& file) {
 }  // namespace
 
 TEST(DiffusionCli, HandoutAliasAlsoSavesTheHandoutNamedCheckpoint) {
-  const auto& r = alias_run("pointmaze");
+  const auto r = pointmaze_run();
   ASSERT_EQ(r.status, 0) << r.err;
   const auto dir = g_scratch.root / "pointmaze";
   ASSERT_TRUE(fs::exists(dir / "final.ckpt"));
@@ -97,7 +94,7 @@ TEST(DiffusionCli, HandoutAliasAlsoSavesTheHandoutNamedCheckpoint) {
 
 TEST(DiffusionCli, VideoFilmsTheEpisodesTheTestLinesReport) {
   if (!have_ffmpeg()) GTEST_SKIP() << "ffmpeg/ffprobe not on PATH";
-  const auto& r = alias_run("reacher");
+  const auto r = filmed_reacher_run();
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_TRUE(fs::exists(g_scratch.root / "reacher" / "diffusion_reacher_diffusion_final.ckpt"));
   const auto videos = g_scratch.root / "reacher" / "videos";
