@@ -262,7 +262,9 @@ int run_plan(const L::RunPlan& plan, const TrainFlags& f) {
     o.num_trajs = static_cast<int>(c.integer("num_trajs"));
     o.episode_length = length;
     o.gamma = c.real("gamma");
-    o.normalize_returns = c.boolean("normalize_returns");
+    const auto scaling = L::reinforce::parse_return_normalization(c.text("return_normalization"));
+    if (!scaling) return fail(scaling.error());
+    o.return_normalization = *scaling;
     o.lr = c.real("lr");
     o.baseline_lr = c.real("baseline_lr");
     o.baseline_epochs = static_cast<int>(c.integer("baseline_epochs"));

@@ -57,7 +57,7 @@ std::vector<KeyDefault> table_571(std::string_view task, bool handout_preset) {
   if (task == "policy_gradient") {
     return {{"hidden_dim", "64"},      {"hidden_depth", "2"},         {"lr", "1e-3"},
             {"baseline_lr", "1e-3"},   {"num_iters", "100"},          {"num_trajs", "100"},
-            {"episode_length", "200"}, {"gamma", "0.99"},             {"normalize_returns", "true"},
+            {"episode_length", "200"}, {"gamma", "0.99"},             {"return_normalization", "batch"},
             {"baseline_epochs", "5"},  {"baseline_batch_size", "64"}, {"clamp_log_std", "false"},
             {"std_eps", "0"},          {"eval_episodes", "100"},      {"eval_deterministic", "false"},
             {"eval_success", "survived"}, {"log_every", "10"}};

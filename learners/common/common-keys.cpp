@@ -95,7 +95,9 @@ std::vector<ConfigKey> algo_keys(std::string_view algo) {
     k.push_back({"num_iters", T::integer, "100", "policy-gradient iterations"});
     k.push_back({"num_trajs", T::integer, "100", "trajectories collected per iteration"});
     k.push_back({"gamma", T::real, "0.99", "discount of the returns-to-go"});
-    k.push_back({"normalize_returns", T::boolean, "true", "(G - mean)/(population std + 1e-9) over the batch"});
+    k.push_back({"return_normalization", T::text, "batch",
+                 "returns-to-go before the baseline fit: 'batch' ((G - mean)/(population std + 1e-9)), 'skeleton' "
+                 "(G - mean/(std + 1e-9), the 571 skeleton's hint as written) or 'none'"});
     k.push_back({"baseline_lr", T::real, "1e-3", "Adam learning rate of the value baseline"});
     k.push_back({"baseline_epochs", T::integer, "5", "baseline regression epochs per iteration"});
     k.push_back({"baseline_batch_size", T::integer, "64", "baseline minibatch (N // size batches, remainder dropped)"});
@@ -178,6 +180,11 @@ core::Expected<void> validate_config(const Config& c) {
     return bad("demo_expert_reset", "must be one of: episode, state; got '" + c.text("demo_expert_reset") + "'");
   if (c.has("expert_carry_over") && c.boolean("expert_carry_over") && c.text("demo_expert_reset") == "state")
     return bad("expert_carry_over", "= true contradicts demo_expert_reset = state (an expert started afresh at every state)");
+  if (c.has("return_normalization")) {
+    const auto& r = c.text("return_normalization");
+    if (r != "batch" && r != "skeleton" && r != "none")
+      return bad("return_normalization", "must be one of: batch, skeleton, none; got '" + r + "'");
+  }
   if (c.has("num_trajs") && c.integer("num_trajs") <= 0) return bad("num_trajs", "must be positive");
   if (c.has("baseline_batch_size") && c.integer("baseline_batch_size") <= 0)
     return bad("baseline_batch_size", "must be positive");

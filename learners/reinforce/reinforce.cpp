@@ -6,6 +6,7 @@ module;
 #include <optional>
 #include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 module mimic.learners.reinforce;
 import mimic.core;
@@ -26,14 +27,30 @@ std::vector<double> returns_to_go(std::span<const double> rewards, double gamma)
   return g;
 }
 
-void normalize(std::span<double> values) {
-  if (values.empty()) return;
+core::Expected<ReturnNormalization> parse_return_normalization(std::string_view name) {
+  if (name == "batch") return ReturnNormalization::batch;
+  if (name == "skeleton") return ReturnNormalization::skeleton;
+  if (name == "none") return ReturnNormalization::none;
+  return core::make_error(core::ErrorCode::invalid_argument,
+                          "return_normalization must be one of: batch, skeleton, none; got '" + std::string(name) + "'");
+}
+
+void normalize(std::span<double> values, ReturnNormalization mode) {
+  if (values.empty() || mode == ReturnNormalization::none) return;
   double mean = 0.0;
   for (double v : values) mean += v;
   mean /= static_cast<double>(values.size());
   double sq = 0.0;
   for (double v : values) sq += (v - mean) * (v - mean);
   const double sd = std::sqrt(sq / static_cast<double>(values.size()));
+  // The skeleton's hint `return - return.mean()/(return.std() + EPS)` binds the division first: the
+  // returns stay raw up to a small shift, so the baseline regresses onto, and the policy step weighs by,
+  // returns that grow as the policy improves.
+  if (mode == ReturnNormalization::skeleton) {
+    const double shift = mean / (sd + 1e-9);
+    for (double& v : values) v -= shift;
+    return;
+  }
   for (double& v : values) v = (v - mean) / (sd + 1e-9);
 }
 
@@ -84,7 +101,7 @@ core::Expected<ReinforceResult> train_reinforce(policies::Policy& policy, polici
     if (out && o.log_every > 0 && it % o.log_every == 0) {
       std::fprintf(out, "Episode: %d, reward: %s, max path length: %d\n", it, python_repr(mean_return).c_str(), max_len);
     }
-    if (o.normalize_returns) normalize(g_all);
+    normalize(g_all, o.return_normalization);
     const int n = static_cast<int>(g_all.size());
     value_data.actions.assign(g_all.begin(), g_all.end());  // float32 targets, like the torch tensors
 

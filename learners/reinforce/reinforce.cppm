@@ -3,6 +3,7 @@ module;
 #include <cstdio>
 #include <functional>
 #include <span>
+#include <string_view>
 #include <vector>
 export module mimic.learners.reinforce;
 import mimic.core;
@@ -12,13 +13,23 @@ import mimic.learners.common;
 
 export namespace mimic::learners::reinforce {
 
+/// How the batch's returns-to-go are scaled before the baseline fit and the policy step.
+enum class ReturnNormalization {
+  batch,     ///< (G − mean)/(population std + 1e-9) over the whole batch (ALGORITHMS §7 step 2)
+  skeleton,  ///< G − mean/(std + 1e-9): the 571 skeleton's hint taken literally, which the handout's printed run follows
+  none,      ///< raw returns-to-go
+};
+
+/// Parses "batch" | "skeleton" | "none".
+core::Expected<ReturnNormalization> parse_return_normalization(std::string_view name);
+
 /// REINFORCE with a learned state-value baseline (ALGORITHMS §7, 571 policy_gradient.py).
 struct ReinforceOptions {
   int num_iters = 100;
   int num_trajs = 100;           // trajectories per iteration
   int episode_length = 200;      // step cap of each trajectory
   double gamma = 0.99;
-  bool normalize_returns = true; // (G − mean)/(population std + 1e-9) over the whole batch
+  ReturnNormalization return_normalization = ReturnNormalization::batch;
   double lr = 1e-3;              // policy Adam
   double baseline_lr = 1e-3;     // baseline Adam
   int baseline_epochs = 5;
@@ -31,8 +42,8 @@ struct ReinforceOptions {
 /// Returns-to-go of one trajectory: G_{T−1} = r_{T−1}, G_t = r_t + γ·G_{t+1}.
 std::vector<double> returns_to_go(std::span<const double> rewards, double gamma);
 
-/// (G − mean)/(std + 1e-9) in place, with the population std (NumPy's default ddof 0).
-void normalize(std::span<double> values);
+/// Scales `values` in place as `mode` says, with the population std (NumPy's default ddof 0).
+void normalize(std::span<double> values, ReturnNormalization mode = ReturnNormalization::batch);
 
 /// Called after each iteration with the iteration, the batch's mean return, its longest path and
 /// the policy loss; an error stops training.

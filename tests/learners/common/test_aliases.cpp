@@ -99,7 +99,8 @@ TEST(Aliases, Task571) {
   EXPECT_EQ(pg->handout_checkpoint, "pg_final");
   expect_values(resolved(*pg), {{"hidden_dim", "64"}, {"hidden_depth", "2"}, {"lr", "1e-3"}, {"baseline_lr", "1e-3"},
                                 {"num_iters", "100"}, {"num_trajs", "100"}, {"episode_length", "200"},
-                                {"gamma", "0.99"}, {"baseline_epochs", "5"}, {"baseline_batch_size", "64"},
+                                {"gamma", "0.99"}, {"return_normalization", "batch"},
+                                {"baseline_epochs", "5"}, {"baseline_batch_size", "64"},
                                 {"clamp_log_std", "false"}, {"std_eps", "0"}, {"eval_deterministic", "false"},
                                 {"eval_success", "survived"}, {"eval_episodes", "100"}, {"log_every", "10"}});
 }

@@ -27,6 +27,23 @@ TEST(Reinforce, ReturnsToGoAndPopulationStdNormalisation) {
   EXPECT_NEAR(v[3], 1.5 / (sd + 1e-9), 1e-12);
 }
 
+// The 571 skeleton's hint `return - return.mean()/(return.std() + EPS)` (division first) shifts the
+// returns by mean/std and leaves their scale; 'none' leaves them as they are.
+TEST(Reinforce, SkeletonAndNoReturnScaling) {
+  const double sd = std::sqrt(1.25);  // population std of {1, 2, 3, 4}
+  std::vector<double> v = {1, 2, 3, 4};
+  R::normalize(v, R::ReturnNormalization::skeleton);
+  EXPECT_NEAR(v[0], 1 - 2.5 / (sd + 1e-9), 1e-12);
+  EXPECT_NEAR(v[3], 4 - 2.5 / (sd + 1e-9), 1e-12);
+  std::vector<double> w = {1, 2, 3, 4};
+  R::normalize(w, R::ReturnNormalization::none);
+  EXPECT_EQ(w, (std::vector<double>{1, 2, 3, 4}));
+  EXPECT_EQ(R::parse_return_normalization("skeleton").value(), R::ReturnNormalization::skeleton);
+  const auto bad = R::parse_return_normalization("standard");
+  ASSERT_FALSE(bad);
+  EXPECT_NE(bad.error().describe().find("batch, skeleton, none"), std::string::npos);
+}
+
 // On the fake point task (reward −distance) the policy gradient improves the mean return.
 TEST(Reinforce, ImprovesTheMeanReturnAndLogsEveryTenIterations) {
   fake::Point env(20);
