@@ -17,6 +17,8 @@ runs its episodes batched. Run with bench/peers/run_learners_peer.sh (Debian pyt
 taskset -c 0, one thread). Usage: learners_peer.py --mimic build/mimic [--pg-iters N] [--only bc|pg]
 
 Statistics mode (no mimic, no timing): learners_peer.py --pg-seeds 0-9 [--pg-legacy] [--pg-no-limits]
+[--pg-returns batch|skeleton|none] (mimic's return_normalization: ALGORITHMS §7's standardisation, the
+571 skeleton's hint as written, G - mean/(std + 1e-9), or raw returns)
 runs the same REINFORCE with the 100 trajectories of an iteration stepped together, on a pendulum
 that also has MuJoCo's soft joint limits (the slider at +-1 m matters once episodes get long; it
 reproduces ENVS.md §3.4: a = +3 from rest first passes 1 m at step 8, peaks at 1.07007 m, rests at
@@ -254,10 +256,12 @@ def rollout_pg(env, policy, T):
 
 class Reinforce:
     """The 571 REINFORCE learner: policy mlp(4,64,2,2) + baseline mlp(4,64,1,2), Adam 1e-3 each;
-    update() is one iteration's training step on its trajectories (gamma 0.99, normalised returns)."""
+    update() is one iteration's training step on its trajectories (gamma 0.99, returns scaled as
+    `returns` says: mimic's return_normalization)."""
 
-    def __init__(self, seed):
+    def __init__(self, seed, returns="batch"):
         torch.manual_seed(seed)
+        self.returns = returns
         self.policy, self.baseline = RLPolicy(), mlp(4, 64, 1, 2)
         self.popt = torch.optim.Adam(self.policy.parameters(), lr=1e-3)
         self.bopt = torch.optim.Adam(self.baseline.parameters(), lr=1e-3)
@@ -273,7 +277,11 @@ class Reinforce:
         S = torch.tensor(np.concatenate([p[0] for p in paths]), dtype=torch.float32)
         A = torch.tensor(np.concatenate([p[1] for p in paths]), dtype=torch.float32)
         G = np.concatenate(G)
-        G = torch.tensor((G - G.mean()) / (G.std() + 1e-9), dtype=torch.float32)[:, None]
+        if self.returns == "batch":
+            G = (G - G.mean()) / (G.std() + 1e-9)
+        elif self.returns == "skeleton":
+            G = G - G.mean() / (G.std() + 1e-9)
+        G = torch.tensor(G, dtype=torch.float32)[:, None]
         n = S.shape[0]
         for _ in range(5):
             perm = torch.randperm(n)
@@ -414,10 +422,10 @@ def rollout_pg_batch(env, policy, n, T):
     return [(np.array(obs[i]), np.array(acts[i]), np.ones(len(obs[i]))) for i in range(n)]
 
 
-def reinforce_batched(seed, iters, legacy=False, limits=True, log=None):
+def reinforce_batched(seed, iters, legacy=False, limits=True, log=None, returns="batch"):
     """reinforce() with batched rollouts; returns (trace, success, avg reward (all))."""
     env = PendulumBatch(np.random.default_rng(seed), legacy, limits)
-    pg = Reinforce(seed)
+    pg = Reinforce(seed, returns)
     trace = []
     for it in range(iters):
         paths = rollout_pg_batch(env, pg.policy, 100, 200)
@@ -430,17 +438,17 @@ def reinforce_batched(seed, iters, legacy=False, limits=True, log=None):
     return trace, sum(L == 200 for L in lengths) / 100, float(np.mean(lengths))
 
 
-def pg_seeds(seeds, iters, legacy, limits):
+def pg_seeds(seeds, iters, legacy, limits, returns):
     """Success / avg reward (all) of the PyTorch REINFORCE over several seeds (statistical reference)."""
     rows = []
     for s in seeds:
         t0 = time.perf_counter()
-        trace, succ, avg = reinforce_batched(s, iters, legacy, limits, log=lambda m: print(m, flush=True))
+        trace, succ, avg = reinforce_batched(s, iters, legacy, limits, log=lambda m: print(m, flush=True), returns=returns)
         rows.append((succ, avg))
         print(f"seed {s}: success {succ:.2f}, avg reward (all) {avg:.2f}  ({time.perf_counter() - t0:.1f} s)", flush=True)
     a = np.array(rows)
     sd = a.std(0, ddof=1) if len(a) > 1 else np.zeros(2)
-    print(f"{'v2-legacy' if legacy else 'v4'}{'' if limits else ' without joint limits'} PyTorch over seeds {seeds[0]}..{seeds[-1]} (n={len(a)}): "
+    print(f"{'v2-legacy' if legacy else 'v4'}{'' if limits else ' without joint limits'}, returns {returns}: PyTorch over seeds {seeds[0]}..{seeds[-1]} (n={len(a)}): "
           f"success {a[:, 0].mean():.3f} +- {sd[0]:.3f}, avg reward {a[:, 1].mean():.2f} +- {sd[1]:.2f}")
 
 
@@ -466,11 +474,13 @@ def main():
     ap.add_argument("--pg-legacy", action="store_true", help="with --pg-seeds: the gym -v2 (MuJoCo 2.1.0) constants")
     ap.add_argument("--pg-no-limits", action="store_true", help="with --pg-seeds: drop MuJoCo's soft joint limits "
                     "(slider +-1 m, hinge +-90 deg), i.e. the bare closed form of ENVS.md §3.2")
+    ap.add_argument("--pg-returns", choices=["batch", "skeleton", "none"], default="batch",
+                    help="with --pg-seeds: how the returns are scaled (mimic's return_normalization)")
     a = ap.parse_args()
     torch.set_num_threads(1)
     if a.pg_seeds:
         lo, _, hi = a.pg_seeds.partition("-")
-        pg_seeds(list(range(int(lo), int(hi or lo) + 1)), a.pg_iters, a.pg_legacy, not a.pg_no_limits)
+        pg_seeds(list(range(int(lo), int(hi or lo) + 1)), a.pg_iters, a.pg_legacy, not a.pg_no_limits, a.pg_returns)
         return
     mimic = os.path.abspath(a.mimic)
     try:
