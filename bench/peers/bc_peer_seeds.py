@@ -98,14 +98,19 @@ def train(seed, obs, act, batching, clamp, epochs=500, bs=32):
 
 
 def evaluate(policy, env, episodes):
-    successes = 0
+    """(success rate, average reward of the successful episodes, average reward of all), as the course prints."""
+    successes, reward_success, reward_all = 0, 0.0, 0.0
     with torch.no_grad():
         for _ in range(episodes):
-            o = env.reset()
+            o, ret = env.reset(), 0.0
             for _ in range(50):
-                o, _ = env.step(policy.dist(torch.from_numpy(o).float()[None]).sample()[0].numpy())
-            successes += env.distance() < 0.1
-    return successes / episodes
+                o, r = env.step(policy.dist(torch.from_numpy(o).float()[None]).sample()[0].numpy())
+                ret += r
+            success = env.distance() < 0.1
+            successes += success
+            reward_success += ret if success else 0.0
+            reward_all += ret
+    return successes / episodes, reward_success / max(successes, 1), reward_all / episodes
 
 
 def run_mimic(mimic, seed, data):
@@ -151,8 +156,9 @@ def main():
         env = lp.ReacherV4(np.random.default_rng(s))
         obs, act = demos(a.data, env)
         policy, trace = train(s, obs, act, a.batching, not a.no_clamp)
-        torch_rates.append(evaluate(policy, env, a.episodes))
-        line = f"seed {s}: PyTorch {torch_rates[-1]:.3f}"
+        rate, reward_success, reward_all = evaluate(policy, env, a.episodes)
+        torch_rates.append(rate)
+        line = f"seed {s}: PyTorch {rate:.3f} (avg reward success only {reward_success:.2f}, all {reward_all:.2f})"
         if a.mimic:
             rate, m_trace = run_mimic(os.path.abspath(a.mimic), s, a.data)
             mimic_rates.append(rate)
