@@ -13,7 +13,12 @@ minibatches with Adam 1e-3, the baseline evaluated after its update, one Adam 1e
 that mimic's own loop ends on those weights.
 
   /usr/bin/python3 bench/peers/gen_pg571_torch_replay.py build/tests/learners/reinforce/test_pg_dump
+
+With --compare [--iters N] [--returns batch|skeleton|none] it writes nothing and prints the largest
+|mimic - PyTorch| weight difference after N iterations instead (mimic's return_normalization), to
+check the update where the returns are large, beyond the golden file's five standardised iterations.
 """
+import argparse
 import math
 import os
 import subprocess
@@ -40,12 +45,30 @@ def load(mods, buf, off):
     return off
 
 
+def scale_returns(G, mode):
+    if mode == "batch":
+        return (G - G.mean()) / (G.std() + 1e-9)
+    if mode == "skeleton":
+        return G - G.mean() / (G.std() + 1e-9)
+    return G
+
+
 def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("dump_binary", help="build/tests/learners/reinforce/test_pg_dump")
+    ap.add_argument("--compare", action="store_true", help="print mimic vs PyTorch weight differences, write nothing")
+    ap.add_argument("--iters", type=int, default=ITERS)
+    ap.add_argument("--returns", choices=["batch", "skeleton", "none"], default="batch")
+    a = ap.parse_args()
+    if not a.compare and (a.iters != ITERS or a.returns != "batch"):
+        sys.exit("gen_pg571_torch_replay: the golden file is 5 standardised iterations; other settings need --compare")
     torch.set_num_threads(1)
     with tempfile.TemporaryDirectory(prefix="pg-dump-") as d:
-        env = dict(os.environ, MIMIC_PG_DUMP=d, MIMIC_PG_EPOCHS=str(EPOCHS), MIMIC_PG_ITERS=str(ITERS))
-        subprocess.run([sys.argv[1], "--gtest_also_run_disabled_tests", "--gtest_filter=ReinforceDump.*"], env=env,
+        env = dict(os.environ, MIMIC_PG_DUMP=d, MIMIC_PG_EPOCHS=str(EPOCHS), MIMIC_PG_ITERS=str(a.iters),
+                   MIMIC_PG_RETURNS=a.returns)
+        subprocess.run([a.dump_binary, "--gtest_also_run_disabled_tests", "--gtest_filter=ReinforceDump.*"], env=env,
                        check=True, stdout=subprocess.DEVNULL)
+        after = np.fromfile(os.path.join(d, "after.bin"), np.float32)
         init = np.fromfile(os.path.join(d, "init.bin"), np.float32)
         raw = open(os.path.join(d, "batch.bin"), "rb").read()
         perms = np.fromfile(os.path.join(d, "perms.bin"), np.int64)
@@ -55,7 +78,7 @@ def main():
     bopt = torch.optim.Adam(base.parameters(), lr=1e-3)
     pos = ppos = 0
     lengths = []
-    for _ in range(ITERS):
+    for _ in range(a.iters):
         lens = np.frombuffer(raw[pos:pos + 4 * TRAJS], np.int32)
         pos += 4 * TRAJS
         n = int(lens.sum())
@@ -73,7 +96,7 @@ def main():
                 g[t] = nxt
             G.append(g)
         G = np.concatenate(G)
-        G = torch.tensor((G - G.mean()) / (G.std() + 1e-9), dtype=torch.float32)[:, None]
+        G = torch.tensor(scale_returns(G, a.returns), dtype=torch.float32)[:, None]
         for _ in range(EPOCHS):
             perm = torch.from_numpy(perms[ppos:ppos + n].copy())
             ppos += n
@@ -92,6 +115,14 @@ def main():
         loss.backward()
         popt.step()
     assert pos == len(raw) and ppos == perms.size
+    if a.compare:
+        torch_w = np.concatenate([t.numpy().ravel() for m in (pol, base) for t in m.state_dict().values()])
+        n_pol = sum(t.numel() for t in pol.state_dict().values())
+        diff = np.abs(after - torch_w)
+        print(f"{a.iters} iterations, returns {a.returns}, steps per iteration {[int(x.sum()) for x in lengths]}")
+        print(f"max |mimic - PyTorch|: policy {diff[:n_pol].max():.3g}, baseline {diff[n_pol:].max():.3g} "
+              f"(weights moved by {np.abs(torch_w - init).max():.3g})")
+        return
     arrays = {"lengths": np.stack(lengths)}
     for name, m in (("policy", pol), ("baseline", base)):
         for k, t in m.state_dict().items():

@@ -44,6 +44,11 @@ TEST(ReinforceDump, DISABLED_OneIteration) {
   std::fclose(f);
   const int iters = std::atoi(std::getenv("MIMIC_PG_ITERS") ? std::getenv("MIMIC_PG_ITERS") : "1");
   R::ReinforceOptions o;
+  if (const char* returns = std::getenv("MIMIC_PG_RETURNS")) {
+    const auto mode = R::parse_return_normalization(returns);
+    ASSERT_TRUE(mode) << mode.error().describe();
+    o.return_normalization = *mode;
+  }
   o.baseline_epochs = epochs;
   o.seed = 7;
   o.log_every = 0;
