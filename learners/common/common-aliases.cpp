@@ -92,6 +92,10 @@ core::Expected<void> check_preset(const std::string& preset) {
 
 }  // namespace
 
+std::string handout_checkpoint_name(const std::string& policy, const std::string& env, const std::string& train) {
+  return policy + "_" + env + "_" + train + "_final";
+}
+
 core::Expected<RunPlan> resolve_main(const MainArgs& a) {
   if (auto ok = check_preset(a.preset); !ok) return ok.error();
   RunPlan plan;
@@ -124,7 +128,7 @@ core::Expected<RunPlan> resolve_main(const MainArgs& a) {
   plan.algo = train == "dagger" ? "dagger" : "bc";
   plan.policy = policy;
   plan.defaults = table_579(plan.env, plan.algo);
-  plan.handout_checkpoint = policy + "_" + a.env + "_" + train + "_final";
+  plan.handout_checkpoint = handout_checkpoint_name(policy, a.env, train);
   plan.run_name = policy + "_" + a.env + "_" + train;
   plan.course = "579";
   return plan;

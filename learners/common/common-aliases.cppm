@@ -32,6 +32,9 @@ struct MainArgs {
 /// 571: reacher-v4 (BC, DAgger) and inverted-pendulum-v4 capped at 200 steps (policy gradient).
 /// Unknown values are errors listing the valid ones.
 core::Expected<RunPlan> resolve_main(const MainArgs& args);
+/// The 579 handouts' checkpoint name of `mimic main --env ENV --train TRAIN --policy POLICY`:
+/// "POLICY_ENV_TRAIN_final" (ENV as typed: reacher | pointmaze), shared with the diffusion alias.
+std::string handout_checkpoint_name(const std::string& policy, const std::string& env, const std::string& train);
 
 /// The plan of `mimic train --env E --algo A --policy P`: the course table when (E, A, P) is a
 /// course setting (so `mimic train` and `mimic main` agree), otherwise mimic's generic defaults.
