@@ -10,6 +10,7 @@ module;
 module mimic.envs.reacher;
 import mimic.core;
 import mimic.envs.api;
+import :noise;
 
 namespace mimic::envs::reacher {
 namespace {

@@ -4,13 +4,11 @@ module;
 #include <cstdint>
 #include <memory>
 #include <numbers>
-#include <source_location>
 #include <span>
-#include <string>
-#include <vector>
 module mimic.envs.reacher;
 import mimic.core;
 import mimic.envs.api;
+import :noise;
 
 namespace mimic::envs::reacher {
 namespace {
@@ -65,20 +63,6 @@ class ReacherExpert final : public Expert {
 };
 
 }  // namespace
-
-void ActionNoise::prepare(int n_envs, std::uint64_t seed) {
-  const core::Rng root(seed);
-  streams_.clear();
-  for (int i = 0; i < n_envs; ++i) streams_.push_back(root.split(static_cast<std::uint64_t>(i)));
-}
-
-void ActionNoise::add(int i, double sigma, std::span<double> action, const char* who, std::source_location where) {
-  if (!(sigma > 0.0)) return;
-  // The message is built only on failure: act() runs every env step.
-  if (!(i >= 0 && i < static_cast<int>(streams_.size()))) [[unlikely]]
-    core::fail(std::string(who) + ": call prepare first", where);
-  for (double& a : action) a += sigma * streams_[i].normal();
-}
 
 std::unique_ptr<Expert> make_reacher_expert(const ReacherExpertOptions& options) {
   return std::make_unique<ReacherExpert>(options);

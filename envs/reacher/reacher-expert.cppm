@@ -1,11 +1,6 @@
 module;
-#include <cstdint>
 #include <memory>
-#include <source_location>
-#include <span>
-#include <vector>
 export module mimic.envs.reacher:expert;
-import mimic.core;
 import mimic.envs.api;
 
 export namespace mimic::envs::reacher {
@@ -24,24 +19,5 @@ struct ReacherExpertOptions {
 /// cancels the joint damping: u = (kp * e + (1 - kd) * q') / 200. Stateless apart from the
 /// noise streams (env i draws from Rng(seed).split(i)), so it labels any state (DAgger).
 std::unique_ptr<Expert> make_reacher_expert(const ReacherExpertOptions& options = {});
-
-}  // namespace mimic::envs::reacher
-
-namespace mimic::envs::reacher {
-
-// Module-internal: the action noise both Reacher experts (analytic, course MLP) add, unclipped,
-// after their controller. Env i draws from Rng(seed).split(i), one normal per action component.
-class ActionNoise {
- public:
-  // One stream per env; called from Expert::prepare.
-  void prepare(int n_envs, std::uint64_t seed);
-  // action[k] += sigma * N(0, 1) for k = 0, 1, ... from env i's stream; sigma 0 draws nothing.
-  // `who` names the expert in the misuse message (act before prepare), which points at the caller.
-  void add(int i, double sigma, std::span<double> action, const char* who,
-           std::source_location where = std::source_location::current());
-
- private:
-  std::vector<core::Rng> streams_;  // (n_envs)
-};
 
 }  // namespace mimic::envs::reacher

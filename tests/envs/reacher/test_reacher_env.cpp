@@ -1,12 +1,10 @@
 #include <gtest/gtest.h>
 
-#include <atomic>
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
-#include <cstdio>
-#include <cstdlib>
 #include <limits>
-#include <new>
+#include <memory>
 #include <span>
 #include <string>
 #include <vector>
