@@ -13,6 +13,9 @@ import mimic.envs.api;
 import mimic.envs.registry;
 import mimic.envs.render;
 import mimic.policies;
+#ifdef MIMIC_CLI_HAVE_TRAINING
+import mimic.learners.common;
+#endif
 
 namespace mimic::learners::cli {
 
@@ -131,5 +134,33 @@ core::Expected<std::vector<VideoEpisode>> record_eval_videos(const envs::Env& en
   }
   return out;
 }
+
+core::Expected<void> check_video_env(const std::string& env_name) {
+  auto env = envs::registry::make_env(env_name);
+  if (!env) return env.error();
+  auto info = envs::registry::env_info(env_name);
+  if (!info) return info.error();
+  if (auto ok = check_video_support(*info, (*env)->spec()); !ok) return ok.error();
+  if ((*env)->spec().max_steps <= 0)
+    return core::make_error(core::ErrorCode::invalid_argument, "--video: env " + env_name + " has no time limit");
+  return {};
+}
+
+#ifdef MIMIC_CLI_HAVE_TRAINING
+core::Expected<void> film_evaluation(const envs::Env& env, const envs::registry::EnvInfo& info, policies::Policy& policy,
+                                     const learners::EvalProtocol& protocol, int record, const std::string& dir) {
+  const VideoOptions vo{.episodes = protocol.episodes, .record = record, .episode_length = protocol.episode_length,
+                        .env_seed = protocol.env_seed, .policy_seed = protocol.policy_seed,
+                        .deterministic = protocol.deterministic, .size = 480, .fps = 0, .dir = dir};
+  auto films = record_eval_videos(env, info, policy, vo);
+  if (!films) return films.error();
+  for (std::size_t k = 0; k < films->size(); ++k) {
+    const auto& v = (*films)[k];
+    std::fprintf(stderr, "video: %s (test %zu, success %s, reward %s, %d frames)\n", v.path.c_str(), k,
+                 learners::python_bool(v.success).c_str(), learners::python_repr(v.episode_return).c_str(), v.frames);
+  }
+  return {};
+}
+#endif
 
 }  // namespace mimic::learners::cli

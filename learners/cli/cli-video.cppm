@@ -7,6 +7,9 @@ import mimic.core;
 import mimic.envs.api;
 import mimic.envs.registry;
 import mimic.policies;
+#ifdef MIMIC_CLI_HAVE_TRAINING
+import mimic.learners.common;  // film_evaluation's EvalProtocol and its python_repr lines
+#endif
 
 export namespace mimic::learners::cli {
 
@@ -44,5 +47,17 @@ core::Expected<void> check_video_support(const envs::registry::EnvInfo& info, co
 /// a renderer-less env is an error naming the cause.
 core::Expected<std::vector<VideoEpisode>> record_eval_videos(const envs::Env& env, const envs::registry::EnvInfo& info,
                                                              policies::Policy& policy, const VideoOptions& options);
+
+/// check_video_support for the registry env `env`, which must also have a time limit (the films'
+/// step cap); what a `--video` run checks before it writes anything.
+core::Expected<void> check_video_env(const std::string& env);
+
+#ifdef MIMIC_CLI_HAVE_TRAINING
+/// `--video N` of a training run: films the first `record` episodes of the evaluation `protocol`
+/// (its episodes, step cap, streams and act mode; 480 x 480 at the env's rate) into `dir`, and prints
+/// one "video: PATH (test k, success S, reward R, F frames)" line per film on stderr.
+core::Expected<void> film_evaluation(const envs::Env& env, const envs::registry::EnvInfo& info, policies::Policy& policy,
+                                     const learners::EvalProtocol& protocol, int record, const std::string& dir);
+#endif
 
 }  // namespace mimic::learners::cli

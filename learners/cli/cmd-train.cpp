@@ -10,6 +10,9 @@
 #include "parse_args.h"
 #include "train_run.h"
 
+import mimic.core;
+import mimic.envs.registry;
+import mimic.learners.common;
 import mimic.learners.cli;
 import mimic.learners.diffusion;  // --algo diffusion / --train diffusion (diffusion engineer)
 
@@ -18,6 +21,23 @@ namespace cli = mimic::learners::cli;
 namespace diffusion = mimic::learners::diffusion;
 
 enum class Command { train, main };
+
+// --video of a diffusion run: the learner sits below the CLI, so the command hands it the CLI's
+// env check and recorder. The films replay the final evaluation from final.ckpt on its streams.
+mimic::core::Expected<void> film_diffusion_run(const diffusion::FinalEvaluation& e) {
+  auto env = mimic::envs::registry::make_env(e.env);
+  if (!env) return env.error();
+  auto info = mimic::envs::registry::env_info(e.env);
+  if (!info) return info.error();
+  auto loaded = diffusion::load_policy_checkpoint(e.checkpoint, {});
+  if (!loaded) return loaded.error();
+  mimic::learners::EvalProtocol protocol;
+  protocol.episodes = e.episodes;
+  protocol.episode_length = (*env)->spec().max_steps;
+  protocol.env_seed = e.streams.env_seed;
+  protocol.policy_seed = e.streams.policy_seed;
+  return cli::film_evaluation(**env, *info, *loaded->policy, protocol, e.record, e.dir);
+}
 
 int run(Command which, int argc, char** argv) {
   const bool alias = which == Command::main;
@@ -59,7 +79,7 @@ int run(Command which, int argc, char** argv) {
     d.video = f.video;  // --video N films the final evaluation's first episodes (diffusion-cli.cpp)
     d.command = mimic_cli::resumable_command(f.command);
     d.alias = alias;
-    return diffusion::run_cli(d);
+    return diffusion::run_cli(d, {.check = cli::check_video_env, .film = film_diffusion_run});
   }
   return alias ? mimic_cli::run_main_command(f) : mimic_cli::run_train_command(f);
 }

@@ -321,17 +321,7 @@ int run_plan(const L::RunPlan& plan, const TrainFlags& f) {
   const auto result = L::evaluate(env, policy, final_protocol);
   if (auto ok = cli::write_final_eval(run, mon.last_good_epoch < 0 ? 0 : -1, result, seed); !ok) return fail(ok.error());
   if (f.video > 0) {  // the first episodes of this evaluation, replayed with its seeds
-    const cli::VideoOptions vo{.episodes = final_protocol.episodes, .record = f.video,
-                               .episode_length = final_protocol.episode_length, .env_seed = final_protocol.env_seed,
-                               .policy_seed = final_protocol.policy_seed, .deterministic = final_protocol.deterministic,
-                               .size = 480, .fps = 0, .dir = run.path("videos")};
-    auto films = cli::record_eval_videos(env, *info, policy, vo);
-    if (!films) return fail(films.error());
-    for (std::size_t k = 0; k < films->size(); ++k) {
-      const auto& v = (*films)[k];
-      std::fprintf(stderr, "video: %s (test %zu, success %s, reward %s, %d frames)\n", v.path.c_str(), k,
-                   L::python_bool(v.success).c_str(), L::python_repr(v.episode_return).c_str(), v.frames);
-    }
+    if (auto ok = cli::film_evaluation(env, *info, policy, final_protocol, f.video, run.path("videos")); !ok) return fail(ok.error());
   }
   cli::write_run_plots_or_warn(run);  // loss.png and success.png from the files just written
   cli::print_final_summary(result);

@@ -20,7 +20,6 @@ import mimic.envs.registry;
 import mimic.policies;
 import mimic.learners.common;
 import mimic.learners.plot;
-import mimic.learners.cli;  // --video: record_eval_videos
 
 namespace mimic::learners::diffusion {
 
@@ -118,33 +117,6 @@ core::Expected<void> apply_set(RunOptions& o, const std::string& kv) {
   return {};
 }
 
-// --video: the first `count` episodes of the final evaluation, filmed from final.ckpt on the
-// evaluation's own streams (final_eval_streams), so film k is the episode the `test k` line reports.
-core::Expected<void> film_final_episodes(const RunOptions& o, int count, std::ostream& log) {
-  auto env = envs::registry::make_env(o.env);
-  if (!env) return env.error();
-  auto info = envs::registry::env_info(o.env);
-  if (!info) return info.error();
-  auto loaded = load_policy_checkpoint(o.out_dir + "/final.ckpt", {});
-  if (!loaded) return loaded.error();
-  const EvalStreams streams = final_eval_streams(o.seed);
-  cli::VideoOptions vo;
-  vo.episodes = o.eval_episodes;
-  vo.record = count;
-  vo.episode_length = (*env)->spec().max_steps;
-  vo.env_seed = streams.env_seed;
-  vo.policy_seed = streams.policy_seed;
-  vo.dir = o.out_dir + "/videos";
-  auto films = cli::record_eval_videos(**env, *info, *loaded->policy, vo);
-  if (!films) return films.error();
-  for (std::size_t k = 0; k < films->size(); ++k) {
-    const cli::VideoEpisode& film = (*films)[k];
-    log << "video: " << film.path << " (test " << k << ", success " << python_bool(film.success) << ", reward "
-        << python_repr(film.episode_return) << ", " << film.frames << " frames)\n";
-  }
-  return {};
-}
-
 }  // namespace
 
 std::string diffusion_config_keys() {
@@ -153,7 +125,7 @@ std::string diffusion_config_keys() {
   return s;
 }
 
-int run_cli(const CliArgs& a) {
+int run_cli(const CliArgs& a, const VideoHooks& video) {
   RunOptions o;
   o.env = a.env;
   if (a.alias) {
@@ -178,15 +150,12 @@ int run_cli(const CliArgs& a) {
   if (auto ok = policies::validate(spec_for(o.recipe, 1, 1)); !ok) return bad(ok.error().message);
   o.seed = a.seed;
   if (a.video > 0) {  // ffmpeg, a renderer and a time limit, before anything is written
-    auto env = envs::registry::make_env(o.env);
-    if (!env) return bad(env.error().message);
-    auto info = envs::registry::env_info(o.env);
-    if (auto ok = cli::check_video_support(*info, (*env)->spec()); !ok) return bad(ok.error().describe());
-    if ((*env)->spec().max_steps <= 0) return bad("--video: env " + o.env + " has no time limit");
+    core::check(static_cast<bool>(video.check) && static_cast<bool>(video.film), "run_cli: --video needs both VideoHooks");
+    if (auto ok = video.check(o.env); !ok) return bad(ok.error().describe());
   }
   o.out_dir = !a.resume.empty() ? a.resume : !a.out.empty() ? a.out : "runs/diffusion_" + o.env + "_" + recipe;
   // The handout alias also saves its checkpoint under the handout's name (579: policy_env_train_final).
-  if (a.alias) o.handout_checkpoint = "diffusion_" + a.env + "_diffusion_final";
+  if (a.alias) o.handout_checkpoint = handout_checkpoint_name("diffusion", a.env, "diffusion");
   // Snapshots for --resume (every --resume-every steps, else every 10 s); the snapshot of a
   // resumed run is read and checked before anything is written.
   Resume snapshots(o.out_dir, a.resume_every, a.command);
@@ -212,8 +181,13 @@ int run_cli(const CliArgs& a) {
   const auto summary = summarize(ev.returns, ev.success, std::vector<int>(ev.returns.size(), 0));
   if (auto ok = records.final_eval(ev.success_rate, ev.avg_reward_all); !ok) return bad(ok.error().describe());
   if (auto ok = write_text_file(o.out_dir + "/eval.json", eval_json(summary, o.seed)); !ok) return bad(ok.error().describe());
-  if (a.video > 0)
-    if (auto ok = film_final_episodes(o, a.video, std::cerr); !ok) return bad(ok.error().describe());
+  // --video: the first episodes of the final evaluation, filmed from final.ckpt on the evaluation's
+  // own streams, so film k is the episode the `test k` line reports.
+  if (a.video > 0) {
+    const FinalEvaluation final_eval{.env = o.env, .checkpoint = o.out_dir + "/final.ckpt", .dir = o.out_dir + "/videos",
+                                     .episodes = o.eval_episodes, .record = a.video, .streams = final_eval_streams(o.seed)};
+    if (auto ok = video.film(final_eval); !ok) return bad(ok.error().describe());
+  }
   // loss.png and success.png like every other run; a plot that cannot be drawn is reported but
   // does not fail a finished run.
   if (auto ok = plot::write_run_plots(o.out_dir); !ok) std::fprintf(stderr, "warning: %s\n", ok.error().describe().c_str());

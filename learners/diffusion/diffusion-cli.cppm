@@ -1,5 +1,6 @@
 module;
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <memory>
 #include <span>
@@ -16,6 +17,33 @@ import :run;
 // `mimic eval` needs to evaluate a saved diffusion checkpoint like any other (its sampler flags and
 // the run's evaluation streams). Flags arrive parsed; run_cli prints and returns an exit code.
 export namespace mimic::learners::diffusion {
+
+/// The final evaluation's streams of a diffusion run with seed `seed`: run() resets the envs from
+/// env_seed and samples episode k from Rng(policy_seed).split(k), so `mimic eval --seed S` with
+/// these reproduces the run's summary lines.
+struct EvalStreams {
+  std::uint64_t env_seed = 0;
+  std::uint64_t policy_seed = 0;
+};
+EvalStreams final_eval_streams(std::uint64_t seed);
+
+/// What `--video` films once a run has finished: the first `record` episodes of its final
+/// evaluation, replayed from `checkpoint` (its sampler from the checkpoint metadata) on `streams`.
+struct FinalEvaluation {
+  std::string env;         // registry name
+  std::string checkpoint;  // out_dir/final.ckpt
+  std::string dir;         // out_dir/videos
+  int episodes = 0;        // the final evaluation's episode count
+  int record = 0;          // films wanted (CliArgs::video)
+  EvalStreams streams;     // the final evaluation's streams (final_eval_streams(seed))
+};
+
+/// `--video` as the command layer supplies it: the recorder lives in mimic.learners.cli, above the
+/// learners. Both are called only when CliArgs::video > 0 and must then be set.
+struct VideoHooks {
+  std::function<core::Expected<void>(const std::string& env)> check;  // before anything is written
+  std::function<core::Expected<void>(const FinalEvaluation&)> film;   // after eval.json, before the plots
+};
 
 /// Flags of a diffusion training command.
 struct CliArgs {
@@ -37,11 +65,12 @@ struct CliArgs {
 /// "key  default  meaning" lines for --help-config.
 std::string diffusion_config_keys();
 /// Trains and evaluates; handout lines and the summary on stdout, progress on stderr. With
-/// args.video > 0 the first episodes of the final evaluation are filmed as out/videos/eval_000.mp4, …
-/// (mimic.learners.cli's record_eval_videos on the evaluation's own streams, one "video: …" line on
-/// stderr each). Returns 0, or 2 with one line on stderr for bad input (unknown env, recipe, sampler
-/// or --set key, a bad --resume, --video without ffmpeg or a renderer).
-int run_cli(const CliArgs& args);
+/// args.video > 0, video.check vets the env before anything is written and video.film films the
+/// first episodes of the final evaluation (the `mimic` command passes mimic.learners.cli's
+/// recorder: out/videos/eval_000.mp4, …, one "video: …" line on stderr each). Returns 0, or 2 with
+/// one line on stderr for bad input (unknown env, recipe, sampler or --set key, a bad --resume, a
+/// failed video check or film).
+int run_cli(const CliArgs& args, const VideoHooks& video = {});
 
 /// `mimic eval`'s sampler flags for a diffusion checkpoint; empty / 0 = the run's choice.
 struct EvalSampling {
@@ -66,15 +95,6 @@ struct LoadedPolicy {
 /// run's, see configure_sampling); for any other kind, given sampler flags are invalid_argument.
 /// Errors name the path. Shared by mimic eval, render and serve.
 core::Expected<LoadedPolicy> load_policy_checkpoint(const std::string& path, const EvalSampling& flags);
-
-/// The final evaluation's streams of a diffusion run with seed `seed`: run() resets the envs from
-/// env_seed and samples episode k from Rng(policy_seed).split(k), so `mimic eval --seed S` with
-/// these reproduces the run's summary lines.
-struct EvalStreams {
-  std::uint64_t env_seed = 0;
-  std::uint64_t policy_seed = 0;
-};
-EvalStreams final_eval_streams(std::uint64_t seed);
 
 /// Checkpoint metadata of a run: env, episode_length, eval_episodes, seed and the evaluation
 /// sampler, so `mimic eval|render --checkpoint` need no other flags.

@@ -4,41 +4,26 @@
 // `--video N` filming the first N final-evaluation episodes with mimic.learners.cli's recorder —
 // the episodes the `test k` lines report (ffprobe checks codec, size, rate and frame count).
 #include <gtest/gtest.h>
-#include <unistd.h>
 
+#include "extras_fixture.h"  // run_mimic.h, scratch_dir.h's per-process folder, slurp
 #include "run_mimic.h"
 
 #include <algorithm>
 #include <cstdlib>
 #include <filesystem>
-#include <fstream>
-#include <iterator>
 #include <string>
-#include <system_error>
 #include <vector>
 
 namespace fs = std::filesystem;
 
 namespace {
 
-// This process's scratch folder, removed at exit.
-struct Scratch {
-  fs::path root = fs::temp_directory_path() / ("mimic-diffusion-cli-" + std::to_string(::getpid()));
-  ~Scratch() {
-    std::error_code ec;
-    fs::remove_all(root, ec);
-  }
-} g_scratch;
-
+// This process's scratch folder (removed at exit) and a fresh sub-folder `name` of it.
+fs::path scratch_root() { return scratch_dir::per_process("mimic-diffusion-cli"); }
 fs::path scratch(const std::string& name) {
-  const auto dir = g_scratch.root / name;
+  const auto dir = scratch_root() / name;
   fs::remove_all(dir);
   return dir;
-}
-
-std::string read_all(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
 }
 
 bool on_path(const std::string& tool) { return std::system(("command -v " + tool + " >/dev/null 2>&1").c_str()) == 0; }
@@ -68,7 +53,7 @@ std::string stream_facts(const fs::path& file) {
                           "stream=codec_name,width,height,pix_fmt,r_frame_rate,nb_read_frames -of csv=p=0 '" +
                           file.string() + "' > '" + facts.string() + "'";
   if (std::system(cmd.c_str()) != 0) return "(ffprobe failed)";
-  std::string text = read_all(facts);
+  std::string text = extras::slurp(facts);
   fs::remove(facts);
   while (!text.empty() && text.back() == '\n') text.pop_back();
   return text;
@@ -79,11 +64,11 @@ std::string stream_facts(const fs::path& file) {
 TEST(DiffusionCli, HandoutAliasAlsoSavesTheHandoutNamedCheckpoint) {
   const auto r = pointmaze_run();
   ASSERT_EQ(r.status, 0) << r.err;
-  const auto dir = g_scratch.root / "pointmaze";
+  const auto dir = scratch_root() / "pointmaze";
   ASSERT_TRUE(fs::exists(dir / "final.ckpt"));
   ASSERT_TRUE(fs::exists(dir / "diffusion_pointmaze_diffusion_final.ckpt"));
   // The same policy, in the same format as final.ckpt (written atomically: no temporaries left).
-  EXPECT_TRUE(read_all(dir / "final.ckpt") == read_all(dir / "diffusion_pointmaze_diffusion_final.ckpt"));
+  EXPECT_TRUE(extras::slurp(dir / "final.ckpt") == extras::slurp(dir / "diffusion_pointmaze_diffusion_final.ckpt"));
   for (const auto& e : fs::directory_iterator(dir))
     EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos) << e.path();
   // A saved handout checkpoint evaluates like any other (mimic eval reads the run's metadata).
@@ -96,8 +81,8 @@ TEST(DiffusionCli, VideoFilmsTheEpisodesTheTestLinesReport) {
   if (!have_ffmpeg()) GTEST_SKIP() << "ffmpeg/ffprobe not on PATH";
   const auto r = filmed_reacher_run();
   ASSERT_EQ(r.status, 0) << r.err;
-  EXPECT_TRUE(fs::exists(g_scratch.root / "reacher" / "diffusion_reacher_diffusion_final.ckpt"));
-  const auto videos = g_scratch.root / "reacher" / "videos";
+  EXPECT_TRUE(fs::exists(scratch_root() / "reacher" / "diffusion_reacher_diffusion_final.ckpt"));
+  const auto videos = scratch_root() / "reacher" / "videos";
   std::vector<std::string> names;
   for (const auto& e : fs::directory_iterator(videos)) names.push_back(e.path().filename().string());
   std::sort(names.begin(), names.end());
