@@ -23,7 +23,7 @@ struct Monitor {
   double best = -1.0;       // best periodic success rate so far
   bool saved_best = false;  // best.ckpt has been written
   nn::ParamSet last_good;   // the weights after unit last_good_epoch, the last that left them finite
-  int last_good_epoch = -1;
+  int last_good_epoch = -1;  // the unit last_good belongs to (-1: none yet, the initial weights)
 
   /// Whether a periodic evaluation (and its line) follows unit `epoch` (0-based).
   [[nodiscard]] bool due(int epoch) const;

@@ -7,6 +7,7 @@ module;
 #include <string>
 #include <string_view>
 #include <system_error>
+#include <utility>
 #include <vector>
 #include <nlohmann/json.hpp>
 module mimic.learners.common;
@@ -87,9 +88,20 @@ std::string Config::key_list() const {
   return list;
 }
 
+// Keys that existed under another name, so that an old --set, --config file or run folder gets told
+// what to write instead of only "unknown".
+constexpr std::pair<std::string_view, std::string_view> kRenamedKeys[] = {
+    {"normalize_returns", "return_normalization (true = batch, false = none)"},
+};
+
 core::Expected<void> Config::set(std::string_view key, std::string_view value) {
   const std::size_t i = index_of(key);
   if (i == keys_.size()) {
+    for (const auto& [old_name, now] : kRenamedKeys) {
+      if (key == old_name) {
+        return make_error(ErrorCode::invalid_argument, "config key '" + std::string(key) + "' was renamed; use " + std::string(now));
+      }
+    }
     return make_error(ErrorCode::invalid_argument,
                       "unknown config key '" + std::string(key) + "' for " + owner_ + "; valid: " + key_list());
   }

@@ -1,5 +1,5 @@
 // Setup shared by the learner tests (tests/learners/{common,bc,dagger,reinforce}; include
-// "../common/learner_fixture.h"): small initialised policies, the 571 REINFORCE policy and
+// "../common/learner_fixture.h", which brings fake_env.h): small initialised policies, the 571 REINFORCE policy and
 // baseline pair, expert-demonstration rollout options and reading back the handout lines a loop
 // printed into a tmpfile.
 #pragma once
@@ -9,6 +9,9 @@
 #include <memory>
 #include <string>
 #include <utility>
+
+// fake_env.h too, so that a test including this header has every #include before the first import.
+#include "fake_env.h"
 import mimic.core;
 import mimic.policies;
 import mimic.learners.common;

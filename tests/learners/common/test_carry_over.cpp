@@ -5,7 +5,6 @@
 #include <algorithm>
 #include <vector>
 
-#include "fake_env.h"
 #include "learner_fixture.h"
 import mimic.core;
 import mimic.envs.api;

@@ -36,6 +36,15 @@ TEST(Config, UnknownKeyNamesKeyAndListsValidOnes) {
             "unknown config key 'num_epoch' for algo bc; valid: num_epochs, lr, deterministic, policy");
 }
 
+// A key that was renamed says what to write instead (old --set lines, --config files, run folders).
+TEST(Config, RenamedKeyNamesItsNewName) {
+  Config c = bc_config();
+  auto r = c.assign("normalize_returns=false");
+  ASSERT_FALSE(r);
+  EXPECT_EQ(r.error().describe(),
+            "config key 'normalize_returns' was renamed; use return_normalization (true = batch, false = none)");
+}
+
 TEST(Config, BadValueNamesTheType) {
   Config c = bc_config();
   auto r = c.set("lr", "fast");

@@ -5,7 +5,6 @@
 #include <span>
 #include <vector>
 
-#include "fake_env.h"
 #include "learner_fixture.h"
 import mimic.core;
 import mimic.optim;

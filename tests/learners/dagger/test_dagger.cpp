@@ -5,7 +5,6 @@
 #include <string>
 #include <vector>
 
-#include "../common/fake_env.h"
 #include "../common/learner_fixture.h"
 import mimic.core;
 import mimic.policies;
