@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# Enforces DESIGN.md's layering: modules/ never imports envs, physics or learners, and only
-# physics/ and envs/ include Bullet or Box2D headers. Also prints a per-module line count.
+# Enforces DESIGN.md's layering: modules/ never imports envs, physics or learners, only physics/
+# and envs/ include Bullet or Box2D headers, and no learner imports the CLI library; then the
+# include-before-import rule (scripts/check_include_order.py). Also prints a per-module line count.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 status=0
@@ -17,7 +18,14 @@ bad=$(grep -rnE '^\s*(export\s+)?import\s+mimic\.learners\b' physics envs 2>/dev
 if [ -n "$bad" ]; then
   echo "layering: physics/ or envs/ imports learners:"; echo "$bad"; status=1
 fi
+# The CLI helper library sits above the learners: only learners/cli itself imports it.
+bad=$(grep -rnE '^\s*(export\s+)?import\s+mimic\.learners\.cli\b' learners --include='*.cpp' --include='*.cppm' \
+  2>/dev/null | grep -v '^learners/cli/' || true)
+if [ -n "$bad" ]; then
+  echo "layering: a learner imports the CLI library mimic.learners.cli:"; echo "$bad"; status=1
+fi
 [ $status -eq 0 ] && echo "layering: ok"
+python3 scripts/check_include_order.py || status=1
 echo "lines per module (interface + implementation):"
 for dir in modules/* physics/* envs/* learners/*; do
   [ -d "$dir" ] || continue
