@@ -4,7 +4,7 @@
 #include <gtest/gtest.h>
 
 #include "run_mimic.h"
-#include "../common/scratch_dir.h"
+#include "../../test_scratch.h"
 
 #include <filesystem>
 #include <fstream>
@@ -14,7 +14,7 @@
 
 namespace extras {
 
-inline std::filesystem::path scratch() { return scratch_dir::per_process("mimic-cli-extras"); }
+inline std::filesystem::path scratch() { return test_scratch::per_process("mimic-cli-extras"); }
 
 inline std::string slurp(const std::filesystem::path& p) {
   std::ifstream in(p, std::ios::binary);

@@ -5,7 +5,7 @@
 // the episodes the `test k` lines report (ffprobe checks codec, size, rate and frame count).
 #include <gtest/gtest.h>
 
-#include "extras_fixture.h"  // run_mimic.h, scratch_dir.h's per-process folder, slurp
+#include "extras_fixture.h"  // run_mimic.h, test_scratch.h's per-process folder, slurp
 #include "run_mimic.h"
 
 #include <algorithm>
@@ -19,7 +19,7 @@ namespace fs = std::filesystem;
 namespace {
 
 // This process's scratch folder (removed at exit) and a fresh sub-folder `name` of it.
-fs::path scratch_root() { return scratch_dir::per_process("mimic-diffusion-cli"); }
+fs::path scratch_root() { return test_scratch::per_process("mimic-diffusion-cli"); }
 fs::path scratch(const std::string& name) {
   const auto dir = scratch_root() / name;
   fs::remove_all(dir);

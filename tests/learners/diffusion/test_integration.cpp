@@ -10,6 +10,8 @@
 #include <string>
 #include <system_error>
 #include <vector>
+
+#include "../../modules/policies/diffusion_fixture.h"
 import mimic.core;
 import mimic.checkpoint;
 import mimic.envs.api;
@@ -30,16 +32,7 @@ namespace L = mimic::learners;
 namespace {
 
 std::unique_ptr<policies::DiffusionPolicy> small_policy(const envs::EnvSpec& es, std::uint64_t seed) {
-  policies::DiffusionSpec s;
-  s.obs_dim = es.obs_dim;
-  s.act_dim = es.act_dim;
-  s.obs_horizon = 2;
-  s.pred_horizon = 8;
-  s.action_horizon = 4;
-  s.embed_dim = 8;
-  s.down_dims = {8, 16};
-  s.groups = 4;
-  auto p = std::make_unique<policies::DiffusionPolicy>(s);
+  auto p = std::make_unique<policies::DiffusionPolicy>(diffusion_fixture::tiny_spec(es.obs_dim, es.act_dim));
   core::Rng rng(seed);
   p->init(rng);
   return p;

@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "../common/scratch_dir.h"
+#include "../../test_scratch.h"
 
 namespace png_probe {
 
@@ -58,6 +58,6 @@ inline int count(const Image& img, int r, int g, int b) {
 }
 
 // This process's scratch folder under the temp dir, removed when the test program ends.
-inline std::filesystem::path scratch_root() { return scratch_dir::per_process("mimic-plot-test"); }
+inline std::filesystem::path scratch_root() { return test_scratch::per_process("mimic-plot-test"); }
 
 }  // namespace png_probe

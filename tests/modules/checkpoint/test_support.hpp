@@ -13,13 +13,13 @@
 #include <string>
 #include <vector>
 
-#include "../test_scratch.hpp"
+#include "../../test_scratch.h"
 import mimic.checkpoint;
 import mimic.core;
 
 namespace test_support {
 
-inline std::string scratch_dir() { return scratch_dir_named("mimic-ckpt"); }
+inline std::string scratch_dir() { return test_scratch::per_test("mimic-ckpt"); }
 
 inline std::vector<std::byte> slurp(const std::string& path) {
   std::ifstream in(path, std::ios::binary);

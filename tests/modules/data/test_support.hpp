@@ -15,13 +15,13 @@
 #include <string>
 #include <vector>
 
-#include "../test_scratch.hpp"
+#include "../../test_scratch.h"
 import mimic.core;
 import mimic.data;
 
 namespace test_support {
 
-inline std::string scratch_dir() { return scratch_dir_named("mimic-data"); }
+inline std::string scratch_dir() { return test_scratch::per_test("mimic-data"); }
 
 template <class T>
 bool bitwise_equal(const std::vector<T>& a, const std::vector<T>& b) {

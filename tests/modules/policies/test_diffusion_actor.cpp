@@ -4,6 +4,8 @@
 #include <memory>
 #include <span>
 #include <vector>
+
+#include "diffusion_fixture.h"
 import mimic.core;
 import mimic.checkpoint;
 import mimic.policies;
@@ -16,15 +18,8 @@ using namespace mimic;
 namespace {
 
 policies::DiffusionSpec small_spec() {
-  policies::DiffusionSpec s;
-  s.obs_dim = 3;
-  s.act_dim = 2;
-  s.obs_horizon = 2;
-  s.pred_horizon = 8;
+  policies::DiffusionSpec s = diffusion_fixture::tiny_spec(3, 2);
   s.action_horizon = 3;
-  s.embed_dim = 8;
-  s.down_dims = {8, 16};
-  s.groups = 4;
   s.obs_min = {-1, -2, -3};
   s.obs_max = {1, 2, 3};
   s.act_min = {-0.5f, -1};

@@ -7,6 +7,8 @@
 #include <new>
 #include <span>
 #include <vector>
+
+#include "diffusion_fixture.h"
 import mimic.core;
 import mimic.policies;
 
@@ -30,18 +32,7 @@ void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 
 namespace {
 
-policies::DiffusionSpec tiny(int obs_dim = 3, int act_dim = 2) {
-  policies::DiffusionSpec s;
-  s.obs_dim = obs_dim;
-  s.act_dim = act_dim;
-  s.obs_horizon = 2;
-  s.pred_horizon = 8;
-  s.action_horizon = 4;
-  s.embed_dim = 8;
-  s.down_dims = {8, 16};
-  s.groups = 4;
-  return s;
-}
+using diffusion_fixture::tiny_spec;
 
 }  // namespace
 
@@ -65,7 +56,7 @@ TEST(DiffusionPolicy, QueueRepeatsTheFirstObservation) {
 }
 
 TEST(DiffusionPolicy, ReplansAllEnvsInOneBatchedCallPerStep) {
-  policies::DiffusionPolicy p(tiny());
+  policies::DiffusionPolicy p(tiny_spec());
   core::Rng rng(1);
   p.init(rng);
   p.set_sampler(policies::SamplerKind::ddim, 3);
@@ -91,7 +82,7 @@ TEST(DiffusionPolicy, ReplansAllEnvsInOneBatchedCallPerStep) {
 
 TEST(DiffusionPolicy, RowsDoNotDependOnTheBatch) {
   for (auto kind : {policies::SamplerKind::ddpm, policies::SamplerKind::ddim}) {
-    policies::DiffusionPolicy p(tiny());
+    policies::DiffusionPolicy p(tiny_spec());
     core::Rng rng(2);
     p.init(rng);
     p.set_sampler(kind, 5);
@@ -110,7 +101,7 @@ TEST(DiffusionPolicy, RowsDoNotDependOnTheBatch) {
 }
 
 TEST(DiffusionPolicy, SamplingLoopDoesNotAllocate) {
-  policies::DiffusionPolicy p(tiny());
+  policies::DiffusionPolicy p(tiny_spec());
   core::Rng rng(3);
   p.init(rng);
   const int n = 6;
@@ -130,7 +121,7 @@ TEST(DiffusionPolicy, SamplingLoopDoesNotAllocate) {
 }
 
 TEST(DiffusionPolicy, MinMaxNormalisationRoundTrips) {
-  auto s = tiny();
+  auto s = tiny_spec();
   const std::vector<float> rows = {0, 5, -1, 2, 3, 9};
   policies::fit_min_max(rows, 2, s.act_min, s.act_max);
   EXPECT_EQ(s.act_min, (std::vector<float>{-1, 2}));  // per column of (3 x 2) rows
