@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include "run_mimic.h"
+#include "video_probe.h"
 
 #include <algorithm>
 #include <cstdio>
@@ -24,35 +25,6 @@ std::string scratch(const std::string& name) {
   return dir.string();
 }
 
-bool have(const char* tool) { return std::system((std::string("command -v ") + tool + " >/dev/null 2>&1").c_str()) == 0; }
-
-std::string capture(const std::string& command) {
-  std::string out;
-  if (std::FILE* p = ::popen(command.c_str(), "r")) {
-    char buf[512];
-    while (std::fgets(buf, sizeof buf, p)) out += buf;
-    ::pclose(p);
-  }
-  return out;
-}
-
-// key=value lines of `ffprobe -show_entries stream=...` for the first video stream.
-std::map<std::string, std::string> probe(const std::string& file) {
-  std::map<std::string, std::string> kv;
-  const std::string text = capture("ffprobe -v error -select_streams v:0 -count_frames -show_entries "
-                                   "stream=codec_name,width,height,pix_fmt,nb_read_frames,r_frame_rate -of default=nw=1 '" +
-                                   file + "'");
-  std::size_t start = 0;
-  while (start < text.size()) {
-    const auto end = text.find('\n', start);
-    const std::string line = text.substr(start, end - start);
-    if (const auto eq = line.find('='); eq != std::string::npos) kv[line.substr(0, eq)] = line.substr(eq + 1);
-    if (end == std::string::npos) break;
-    start = end + 1;
-  }
-  return kv;
-}
-
 // "test k, success X, reward R" of stdout.
 std::string test_line(const std::string& out, int k) {
   const std::string head = "test " + std::to_string(k) + ", ";
@@ -64,7 +36,7 @@ std::string test_line(const std::string& out, int k) {
 }  // namespace
 
 TEST(CliVideo, FirstEvaluationEpisodesAreFilmedAtomically) {
-  if (!have("ffmpeg") || !have("ffprobe")) GTEST_SKIP() << "ffmpeg/ffprobe not on PATH";
+  if (!video_probe::have_ffmpeg()) GTEST_SKIP() << "ffmpeg/ffprobe not on PATH";
   const std::string run = scratch("bc");
   const auto r = run_mimic::run({"train", "--env", "reacher-v4", "--algo", "bc", "--policy", "gaussian", "--expert-episodes",
                                  "2", "--set", "num_epochs=3", "--set", "eval_episodes=4", "--video", "2", "--out", run});
@@ -75,7 +47,7 @@ TEST(CliVideo, FirstEvaluationEpisodesAreFilmedAtomically) {
   EXPECT_EQ(names, (std::vector<std::string>{"eval_000.mp4", "eval_001.mp4"}));  // no temporaries left
   for (int k = 0; k < 2; ++k) {
     const std::string file = run + "/videos/eval_00" + std::to_string(k) + ".mp4";
-    auto kv = probe(file);
+    auto kv = video_probe::probe(file);
     EXPECT_EQ(kv["codec_name"], "h264") << file;
     EXPECT_EQ(kv["pix_fmt"], "yuv420p") << file;
     EXPECT_EQ(kv["width"], "480");
@@ -93,7 +65,7 @@ TEST(CliVideo, FirstEvaluationEpisodesAreFilmedAtomically) {
 }
 
 TEST(CliVideo, FlagAloneFilmsThreeAndNeverMoreThanTheEvaluation) {
-  if (!have("ffmpeg") || !have("ffprobe")) GTEST_SKIP() << "ffmpeg/ffprobe not on PATH";
+  if (!video_probe::have_ffmpeg()) GTEST_SKIP() << "ffmpeg/ffprobe not on PATH";
   const std::string run = scratch("alone");
   const auto r = run_mimic::run({"main", "--task", "policy_gradient", "--set", "num_iters=2", "--set", "num_trajs=3",
                                  "--set", "eval_episodes=2", "--video", "--out", run});
@@ -101,7 +73,7 @@ TEST(CliVideo, FlagAloneFilmsThreeAndNeverMoreThanTheEvaluation) {
   int films = 0;
   for (const auto& e : fs::directory_iterator(run + "/videos")) films += e.path().extension() == ".mp4" ? 1 : 0;
   EXPECT_EQ(films, 2);  // --video alone asks for 3; the evaluation has 2 episodes
-  auto kv = probe(run + "/videos/eval_001.mp4");
+  auto kv = video_probe::probe(run + "/videos/eval_001.mp4");
   EXPECT_EQ(kv["codec_name"], "h264");
   EXPECT_FALSE(kv["nb_read_frames"].empty());
 }

@@ -7,6 +7,7 @@
 
 #include "extras_fixture.h"  // run_mimic.h, test_scratch.h's per-process folder, slurp
 #include "run_mimic.h"
+#include "video_probe.h"
 
 #include <algorithm>
 #include <cstdlib>
@@ -26,10 +27,6 @@ fs::path scratch(const std::string& name) {
   return dir;
 }
 
-bool on_path(const std::string& tool) { return std::system(("command -v " + tool + " >/dev/null 2>&1").c_str()) == 0; }
-
-bool have_ffmpeg() { return on_path("ffmpeg") && on_path("ffprobe"); }
-
 // `mimic main --env <env> --train diffusion --policy diffusion` on a tiny network: 3 demonstrations,
 // the course recipe's single epoch, 3 evaluation episodes sampled with DDIM-3.
 std::vector<std::string> tiny_alias(const std::string& env, const fs::path& out, bool video) {
@@ -48,15 +45,10 @@ run_mimic::Result filmed_reacher_run() { return run_mimic::run(tiny_alias("reach
 
 // "codec,width,height,pix_fmt,r_frame_rate,frames" of a file's first video stream, as ffprobe says.
 std::string stream_facts(const fs::path& file) {
-  const fs::path facts = file.string() + ".probe";
-  const std::string cmd = "ffprobe -v error -select_streams v:0 -count_frames -show_entries "
-                          "stream=codec_name,width,height,pix_fmt,r_frame_rate,nb_read_frames -of csv=p=0 '" +
-                          file.string() + "' > '" + facts.string() + "'";
-  if (std::system(cmd.c_str()) != 0) return "(ffprobe failed)";
-  std::string text = extras::slurp(facts);
-  fs::remove(facts);
-  while (!text.empty() && text.back() == '\n') text.pop_back();
-  return text;
+  auto kv = video_probe::probe(file.string());
+  if (kv.empty()) return "(ffprobe failed)";
+  return kv["codec_name"] + "," + kv["width"] + "," + kv["height"] + "," + kv["pix_fmt"] + "," + kv["r_frame_rate"] + "," +
+         kv["nb_read_frames"];
 }
 
 }  // namespace
@@ -78,7 +70,7 @@ TEST(DiffusionCli, HandoutAliasAlsoSavesTheHandoutNamedCheckpoint) {
 }
 
 TEST(DiffusionCli, VideoFilmsTheEpisodesTheTestLinesReport) {
-  if (!have_ffmpeg()) GTEST_SKIP() << "ffmpeg/ffprobe not on PATH";
+  if (!video_probe::have_ffmpeg()) GTEST_SKIP() << "ffmpeg/ffprobe not on PATH";
   const auto r = filmed_reacher_run();
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_TRUE(fs::exists(scratch_root() / "reacher" / "diffusion_reacher_diffusion_final.ckpt"));
