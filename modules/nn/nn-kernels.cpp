@@ -15,6 +15,7 @@ using tensor::Trans;
 
 namespace {
 constexpr int kTransposeMinBatch = 16;
+void relu_forward(float* post, const float* pre, int n);
 
 typedef float V16 __attribute__((ext_vector_type(16)));
 inline V16 load16(const float* p) {

@@ -3,7 +3,6 @@ module;
 #include <cstddef>
 #include <cstdint>
 #include <cstring>
-#include <immintrin.h>
 module mimic.policies;
 
 // The inference GEMM micro-kernel: a tile of up to 8 rows × 32 columns held in 16 vector
@@ -15,6 +14,8 @@ namespace mimic::policies::unet_ops {
 namespace {
 
 typedef float V16 __attribute__((vector_size(64)));
+typedef std::uint16_t U16x16 __attribute__((ext_vector_type(16)));
+typedef std::uint32_t U32x16 __attribute__((ext_vector_type(16)));
 
 inline V16 load16(const float* p) {
   V16 v;
@@ -30,11 +31,14 @@ inline void load_row(const float* bp, int p, V16& w0, V16& w1) {
 }
 inline void load_row(const std::uint16_t* bp, int p, V16& w0, V16& w1) {
   const std::uint16_t* q = bp + static_cast<std::ptrdiff_t>(p) * kPanel;
-  const __m512i lo = _mm512_slli_epi32(_mm512_cvtepu16_epi32(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(q))), 16);
-  const __m512i hi =
-      _mm512_slli_epi32(_mm512_cvtepu16_epi32(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(q + 16))), 16);
-  w0 = reinterpret_cast<V16>(_mm512_castsi512_ps(lo));
-  w1 = reinterpret_cast<V16>(_mm512_castsi512_ps(hi));
+  // Generic vector code instead of AVX-512 intrinsics, so the widening also compiles for AVX2.
+  U16x16 h0, h1;
+  std::memcpy(&h0, q, sizeof h0);
+  std::memcpy(&h1, q + 16, sizeof h1);
+  const U32x16 lo = __builtin_convertvector(h0, U32x16) << 16;
+  const U32x16 hi = __builtin_convertvector(h1, U32x16) << 16;
+  std::memcpy(&w0, &lo, sizeof w0);
+  std::memcpy(&w1, &hi, sizeof w1);
 }
 
 template <int MR, class W>
