@@ -5,7 +5,7 @@
 # mimic_core). INTERFACES are the primary interface and its partitions (a CXX_MODULES file set),
 # SOURCES the implementation units. DEPS are other mimic modules, LIBS/PRIVATE_LIBS other targets.
 # Unknown or missing arguments are errors, so a typo never silently drops a dependency.
-set(MIMIC_WARNINGS -Wall -Wextra -Werror -Wno-psabi)
+set(MIMIC_WARNINGS -Wall -Wextra -Wshadow -Werror -Wno-psabi)
 
 function(mimic_target_name out dotted)
   string(REPLACE "." "_" name "${dotted}")

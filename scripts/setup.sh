@@ -4,7 +4,7 @@
 set -euo pipefail
 
 packages=(
-  clang-19 clang-tools-19 lld-19 ninja-build cmake
+  clang-19 clang-tools-19 clang-format-19 clang-tidy-19 lld-19 ninja-build cmake
   libeigen3-dev libbullet-dev libbullet-extras-dev libbox2d-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libhdf5-dev nlohmann-json3-dev libcli11-dev libcairo2-dev ffmpeg zlib1g-dev libzip-dev

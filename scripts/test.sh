@@ -7,4 +7,5 @@ bash scripts/setup.sh
 cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_COMPILER=clang++-19
 cmake --build build
 bash scripts/check_layering.sh
+bash scripts/check_format.sh
 ctest --test-dir build --output-on-failure -j "$(nproc)" "$@"

@@ -34,8 +34,8 @@ static const EnvDef kEnvs[] = {
      0},
     {"pointmaze-large",
      "pointmaze_large.xml",
-     {"############", "#....#.....#", "#.##.#.#.#.#", "#......#...#", "#.####.###.#", "#..#.#.....#",
-      "##.#.#.#.###", "#..#...#...#", "############"},
+     {"############", "#....#.....#", "#.##.#.#.#.#", "#......#...#", "#.####.###.#", "#..#.#.....#", "##.#.#.#.###",
+      "#..#...#...#", "############"},
      800,
      0},
     {"pointmaze-course",
@@ -47,7 +47,7 @@ static const EnvDef kEnvs[] = {
 
 typedef struct {
   int n;
-  double xy[128][2];  /* free cell centres, row-major */
+  double xy[128][2]; /* free cell centres, row-major */
 } Cells;
 
 typedef struct {
@@ -122,7 +122,7 @@ static double clip(double v, double lo, double hi) { return v < lo ? lo : (v > h
 static void step(const mjModel* m, Slot* s, const EnvDef* e, const Cells* c) {
   mjData* d = s->d;
   const double a0 = clip(uniform(-1.0, 1.0), -1.0, 1.0), a1 = clip(uniform(-1.0, 1.0), -1.0, 1.0);
-  d->qvel[0] = clip(d->qvel[0], -5.0, 5.0);  /* PointEnv._clip_velocity, then set_state */
+  d->qvel[0] = clip(d->qvel[0], -5.0, 5.0); /* PointEnv._clip_velocity, then set_state */
   d->qvel[1] = clip(d->qvel[1], -5.0, 5.0);
   mj_forward(m, d);
   d->ctrl[0] = a0;

@@ -37,13 +37,17 @@ static inline double now(void) {
 
 /* Options after <models dir>: --seconds S (default 2), --filter SUBSTRING (default all) and, when
  * `flag` is not NULL, that switch (*flag_set = 1 when given). */
-static inline void peer_options(int argc, char** argv, double* seconds, const char** filter, const char* flag, int* flag_set) {
+static inline void peer_options(int argc, char** argv, double* seconds, const char** filter, const char* flag,
+                                int* flag_set) {
   *seconds = 2.0;
   *filter = "";
   for (int i = 2; i < argc; ++i) {
-    if (flag && !strcmp(argv[i], flag)) *flag_set = 1;
-    else if (!strcmp(argv[i], "--seconds") && i + 1 < argc) *seconds = atof(argv[++i]);
-    else if (!strcmp(argv[i], "--filter") && i + 1 < argc) *filter = argv[++i];
+    if (flag && !strcmp(argv[i], flag))
+      *flag_set = 1;
+    else if (!strcmp(argv[i], "--seconds") && i + 1 < argc)
+      *seconds = atof(argv[++i]);
+    else if (!strcmp(argv[i], "--filter") && i + 1 < argc)
+      *filter = argv[++i];
   }
 }
 

@@ -11,17 +11,17 @@ export namespace mimic::envs {
 
 /// Static description of an environment (Gymnasium's spaces and TimeLimit, plus MuJoCo sizes).
 struct EnvSpec {
-  std::string name;                 // registry name, e.g. "reacher-v4"
-  int obs_dim = 0;                  // flat observation size
-  int act_dim = 0;                  // action size
-  int nq = 0;                       // qpos size in the original MuJoCo model's layout
-  int nv = 0;                       // qvel size in the original MuJoCo model's layout
-  int aux_dim = 0;                  // env-specific extra state per env (goal, cached kinematics)
-  std::vector<double> act_low;      // (act_dim) lower bound of the action space
-  std::vector<double> act_high;     // (act_dim) upper bound of the action space
-  int max_steps = 0;                // episode cap (TimeLimit); truncated is set when reached
-  double dt = 0.0;                  // seconds per env step
-  int render_fps = 0;               // frames per second of a rendered episode
+  std::string name;                       // registry name, e.g. "reacher-v4"
+  int obs_dim = 0;                        // flat observation size
+  int act_dim = 0;                        // action size
+  int nq = 0;                             // qpos size in the original MuJoCo model's layout
+  int nv = 0;                             // qvel size in the original MuJoCo model's layout
+  int aux_dim = 0;                        // env-specific extra state per env (goal, cached kinematics)
+  std::vector<double> act_low;            // (act_dim) lower bound of the action space
+  std::vector<double> act_high;           // (act_dim) upper bound of the action space
+  int max_steps = 0;                      // episode cap (TimeLimit); truncated is set when reached
+  double dt = 0.0;                        // seconds per env step
+  int render_fps = 0;                     // frames per second of a rendered episode
   std::vector<std::string> reward_terms;  // names of the per-step reward terms in EnvData::reward_terms
 };
 

@@ -16,12 +16,12 @@ enum class Version {
 /// Options of the InvertedPendulum environment.
 struct InvertedPendulumOptions {
   Version version = Version::v5;
-  int max_steps = 1000;            // TimeLimit; the course's rollouts use 200
-  double reset_noise_scale = 0.01; // U(-s, s) on qpos and qvel at reset
+  int max_steps = 1000;             // TimeLimit; the course's rollouts use 200
+  double reset_noise_scale = 0.01;  // U(-s, s) on qpos and qvel at reset
   /// gym 0.19 `-v2` masses (MuJoCo 2.1.0's capsule-as-cylinder rule, ENVS.md §3.2); derived,
   /// never checked against recorded data.
   bool legacy_capsule_inertia = false;
-  std::string name;                // spec name; empty = "inverted-pendulum" / "inverted-pendulum-v4"
+  std::string name;  // spec name; empty = "inverted-pendulum" / "inverted-pendulum-v4"
 };
 
 /// Pendulum constants used by the expert and tests (ENVS.md §3.1).

@@ -129,8 +129,8 @@ Lqr::Lqr(const LqrOptions& options) : options_(options) {
         }
       w = invert4(m);
     }
-    const Mat4 wa = mul(w, ak);                      // (I + GH)^-1 A
-    const Mat4 a_next = mul(ak, wa);                 // A (I + GH)^-1 A
+    const Mat4 wa = mul(w, ak);       // (I + GH)^-1 A
+    const Mat4 a_next = mul(ak, wa);  // A (I + GH)^-1 A
     const Mat4 g_next = add(gk, mul(mul(ak, mul(w, gk)), transpose(ak)));
     const Mat4 h_next = add(hk, mul(mul(transpose(ak), hk), wa));
     double change = 0.0, scale = 0.0;
@@ -158,18 +158,18 @@ Lqr::Lqr(const LqrOptions& options) : options_(options) {
   for (const double k : gain_) core::check(std::isfinite(k), "inverted-pendulum LQR: Riccati iteration diverged");
   // The closed loop A - B K must be stable: 2000 steps shrink every initial state.
   for (int c = 0; c < 4; ++c) {
-    Vec4 s{};
-    s[c] = 1.0;
+    Vec4 x{};
+    x[c] = 1.0;
     for (int t = 0; t < 2000; ++t) {
-      const double u = -(gain_[0] * s[0] + gain_[1] * s[1] + gain_[2] * s[2] + gain_[3] * s[3]);
+      const double u = -(gain_[0] * x[0] + gain_[1] * x[1] + gain_[2] * x[2] + gain_[3] * x[3]);
       Vec4 next{};
       for (int r = 0; r < 4; ++r) {
         next[r] = b[r] * u;
-        for (int k = 0; k < 4; ++k) next[r] += a[r][k] * s[k];
+        for (int k = 0; k < 4; ++k) next[r] += a[r][k] * x[k];
       }
-      s = next;
+      x = next;
     }
-    core::check(std::abs(s[0]) + std::abs(s[1]) + std::abs(s[2]) + std::abs(s[3]) < 1e-6,
+    core::check(std::abs(x[0]) + std::abs(x[1]) + std::abs(x[2]) + std::abs(x[3]) < 1e-6,
                 "inverted-pendulum LQR: the closed loop is not stable (check the weights)");
   }
 }

@@ -16,10 +16,15 @@ bt::ArticulationDesc inverted_pendulum_model(bool legacy) {
   const double pole_iyy = legacy ? 0.17476749237246902 : 0.18874976687308845;
   bt::ArticulationDesc d;
   d.chain.gravity = {0.0, 0.0, -9.81};
-  d.chain.links.push_back({bt::JointType::prismatic, {1.0, 0.0, 0.0}, {0.0, 0.0, 0.0},
-                           {cart_mass, {0.0, 0.0, 0.0}, {0.048171087355043531, 0.12671090369478843, 0.12671090369478843}}});
+  d.chain.links.push_back(
+      {bt::JointType::prismatic,
+       {1.0, 0.0, 0.0},
+       {0.0, 0.0, 0.0},
+       {cart_mass, {0.0, 0.0, 0.0}, {0.048171087355043531, 0.12671090369478843, 0.12671090369478843}}});
   // The pole's fromto ends 1 mm off the axis: COM (0.0005, 0, 0.3) from the hinge.
-  d.chain.links.push_back({bt::JointType::revolute, {0.0, 1.0, 0.0}, {0.0, 0.0, 0.0},
+  d.chain.links.push_back({bt::JointType::revolute,
+                           {0.0, 1.0, 0.0},
+                           {0.0, 0.0, 0.0},
                            {pole_mass, {0.0005, 0.0, 0.3}, {pole_iyy, pole_iyy, 0.0059070042064090326}}});
   bt::DofParams slider;
   slider.damping = 1.0;

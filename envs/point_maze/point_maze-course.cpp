@@ -53,9 +53,12 @@ std::vector<int> successor_table(const MazeMap& maze, const Route& route) {
 
 std::string_view course_route_name(CourseRoute route) {
   switch (route) {
-    case CourseRoute::left: return "left";
-    case CourseRoute::right: return "right";
-    case CourseRoute::unknown: return "unknown";
+    case CourseRoute::left:
+      return "left";
+    case CourseRoute::right:
+      return "right";
+    case CourseRoute::unknown:
+      return "unknown";
   }
   return "unknown";
 }
@@ -144,7 +147,8 @@ void CourseExpert::act(int i, std::span<const double> obs, std::span<double> act
       s.target = kCourseGoal;
     }
   }
-  double a[2] = {w.p_gain * (s.target.x - pos.x) + w.d_gain * vel.x, w.p_gain * (s.target.y - pos.y) + w.d_gain * vel.y};
+  double a[2] = {w.p_gain * (s.target.x - pos.x) + w.d_gain * vel.x,
+                 w.p_gain * (s.target.y - pos.y) + w.d_gain * vel.y};
   for (int k = 0; k < 2; ++k) {
     a[k] = std::clamp(a[k], -1.0, 1.0);
     if (w.action_noise > 0.0) a[k] = std::clamp(a[k] + w.action_noise * rng.normal(), -1.0, 1.0);

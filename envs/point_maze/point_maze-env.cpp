@@ -40,7 +40,9 @@ PointMazeEnv::PointMazeEnv(const PointMazeOptions& options)
   }
   spec_.name = env_name(options);
   spec_.obs_dim = 8;
-  spec_.max_steps = options.max_steps > 0 ? options.max_steps : options.map.empty() ? default_max_steps(options.maze) : 0;
+  spec_.max_steps = options.max_steps > 0 ? options.max_steps
+                    : options.map.empty() ? default_max_steps(options.maze)
+                                          : 0;
   init_common(options.walls);
 }
 
@@ -129,8 +131,7 @@ void PointMazeEnv::reset_model(EnvData& data, int i, core::Rng& rng) const {
       const auto& c = maze_.reset_candidates();
       start = goal;
       int draws = 0;
-      while (std::sqrt((start.x - goal.x) * (start.x - goal.x) + (start.y - goal.y) * (start.y - goal.y)) <=
-             0.5 * s) {
+      while (std::sqrt((start.x - goal.x) * (start.x - goal.x) + (start.y - goal.y) * (start.y - goal.y)) <= 0.5 * s) {
         core::check(++draws < 100000, "PointMazeEnv: no reset candidate is further than 0.5 from the goal");
         start = c[rng.below(c.size())];
       }

@@ -17,15 +17,15 @@ class ScratchPool;  // per-thread Box2D worlds, a cache of EnvData's state (poin
 export namespace mimic::envs::point_maze {
 
 /// Ball, actuator and maze constants (ENVS.md §4.1, §4.2, §4.7).
-inline constexpr double kDt = 0.01;                        // s per env step (timestep 0.01, frame_skip 1)
-inline constexpr double kBallRadius = 0.1;                 // m
-inline constexpr double kBallDensity = 133.33333333333334; // kg/m^2: m = ρπr² = 4.1887902 kg, MuJoCo's sphere mass
+inline constexpr double kDt = 0.01;                          // s per env step (timestep 0.01, frame_skip 1)
+inline constexpr double kBallRadius = 0.1;                   // m
+inline constexpr double kBallDensity = 133.33333333333334;   // kg/m^2: m = ρπr² = 4.1887902 kg, MuJoCo's sphere mass
 inline constexpr double kBallDamping = 0.23873241463784298;  // 1/s: b/m with b = 1 N·s/m
-inline constexpr double kGear = 100.0;                     // N per unit action
-inline constexpr double kVelocityLimit = 5.0;              // m/s, per axis, clipped before each step
-inline constexpr double kGoalRadius = 0.45;                // success: distance <= 0.45
-inline constexpr double kPositionNoise = 0.25;             // ± cell fractions added to goal and start
-inline constexpr double kWallInset = 0.0035;               // wall skin correction δ (see ENVS.md §4.7)
+inline constexpr double kGear = 100.0;                       // N per unit action
+inline constexpr double kVelocityLimit = 5.0;                // m/s, per axis, clipped before each step
+inline constexpr double kGoalRadius = 0.45;                  // success: distance <= 0.45
+inline constexpr double kPositionNoise = 0.25;               // ± cell fractions added to goal and start
+inline constexpr double kWallInset = 0.0035;                 // wall skin correction δ (see ENVS.md §4.7)
 
 /// Gymnasium-Robotics' reward_type.
 enum class RewardType { sparse, dense };
@@ -33,14 +33,14 @@ enum class RewardType { sparse, dense };
 /// Options of the Gymnasium-Robotics PointMaze_*-v3 envs (defaults are Gymnasium-Robotics').
 struct PointMazeOptions {
   MazeId maze = MazeId::umaze;
-  std::vector<std::string> map;   // non-empty: a custom map (MazeMap::parse rows) instead of `maze`
+  std::vector<std::string> map;  // non-empty: a custom map (MazeMap::parse rows) instead of `maze`
   RewardType reward_type = RewardType::sparse;
-  bool continuing_task = true;    // false: terminated when the goal is reached
-  bool reset_target = false;      // with continuing_task: draw a new goal once this one is reached
-  int max_steps = 0;              // 0: default_max_steps(maze) (300 / 300 / 600 / 800); no cap for a custom map
-  std::optional<Cell> goal_cell;  // reset option "goal_cell" applied at every reset (noise still added)
-  std::optional<Cell> reset_cell; // reset option "reset_cell" applied at every reset (noise still added)
-  bool walls = true;              // false: the bare point.xml plane (the golden free-space runs)
+  bool continuing_task = true;     // false: terminated when the goal is reached
+  bool reset_target = false;       // with continuing_task: draw a new goal once this one is reached
+  int max_steps = 0;               // 0: default_max_steps(maze) (300 / 300 / 600 / 800); no cap for a custom map
+  std::optional<Cell> goal_cell;   // reset option "goal_cell" applied at every reset (noise still added)
+  std::optional<Cell> reset_cell;  // reset option "reset_cell" applied at every reset (noise still added)
+  bool walls = true;               // false: the bare point.xml plane (the golden free-space runs)
 };
 
 /// Options of the course's fixed-goal MEDIUM env (CSE 579 reach_goal/envs/pointmaze_env.py).

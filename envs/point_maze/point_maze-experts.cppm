@@ -16,10 +16,10 @@ export namespace mimic::envs::point_maze {
 /// Gains and noise shared by the PointMaze waypoint experts (ENVS.md §5.2, §5.4).
 struct WaypointOptions {
   double p_gain = 10.0;
-  double d_gain = -1.0;                // a = p·(target − pos) + d·vel
-  double threshold = 0.1;              // a waypoint is reached within this distance (m)
-  double waypoint_noise = 0.2;         // later waypoints are the cell centre − U(0,1)·noise per axis
-  std::optional<double> fixed_u;       // replaces every U(0,1) waypoint draw (the golden run uses 0.5)
+  double d_gain = -1.0;           // a = p·(target − pos) + d·vel
+  double threshold = 0.1;         // a waypoint is reached within this distance (m)
+  double waypoint_noise = 0.2;    // later waypoints are the cell centre − U(0,1)·noise per axis
+  std::optional<double> fixed_u;  // replaces every U(0,1) waypoint draw (the golden run uses 0.5)
   // Documented extension for dataset diversity: N(0, σ²) added to each action component after the
   // controller's clip, then clipped to [−1, 1] again (the Minari script's noise, σ = 0.5 there).
   double action_noise = 0.0;
@@ -50,9 +50,9 @@ class WaypointExpert final : public Expert {
  private:
   struct State {
     bool planned = false;
-    Xy goal;                // desired_goal the plan was made for
-    int goal_cell = -1;     // cell index
-    int target_cell = -1;   // cell index
+    Xy goal;               // desired_goal the plan was made for
+    int goal_cell = -1;    // cell index
+    int target_cell = -1;  // cell index
     Xy target;
     std::vector<int> next;  // (rows x cols) successor cell on the planned path, −1 elsewhere
     core::RngState rng;
@@ -126,7 +126,7 @@ class CourseExpert final : public Expert {
     CourseRoute route = CourseRoute::left;
     int target_cell = -1;
     Xy target;
-    bool approach = false;     // two_route: heading for the goal cell's centre before the goal
+    bool approach = false;  // two_route: heading for the goal cell's centre before the goal
     core::RngState rng;
   };
 

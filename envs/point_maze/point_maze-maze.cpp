@@ -32,8 +32,8 @@ constexpr MapText kMaps[] = {
      600},
     {MazeId::large,
      "large",
-     {"############", "#....#.....#", "#.##.#.#.#.#", "#......#...#", "#.####.###.#", "#..#.#.....#",
-      "##.#.#.#.###", "#..#...#...#", "############"},
+     {"############", "#....#.....#", "#.##.#.#.#.#", "#......#...#", "#.####.###.#", "#..#.#.....#", "##.#.#.#.###",
+      "#..#...#...#", "############"},
      800},
     {MazeId::open_diverse_g, "open-diverse-g", {"#######", "#rgggg#", "#ggggg#", "#ggggg#", "#######"}, 300},
     {MazeId::open_diverse_gr, "open-diverse-gr", {"#######", "#ccccc#", "#ccccc#", "#ccccc#", "#######"}, 300},
@@ -47,13 +47,13 @@ constexpr MapText kMaps[] = {
      600},
     {MazeId::large_diverse_g,
      "large-diverse-g",
-     {"############", "#r...#g....#", "#.##.#.#.#.#", "#....g.#..g#", "#.####.###.#", "#.g#.#.....#",
-      "##.#.#.#.###", "#..#g.g#.g.#", "############"},
+     {"############", "#r...#g....#", "#.##.#.#.#.#", "#....g.#..g#", "#.####.###.#", "#.g#.#.....#", "##.#.#.#.###",
+      "#..#g.g#.g.#", "############"},
      800},
     {MazeId::large_diverse_gr,
      "large-diverse-gr",
-     {"############", "#c...#c....#", "#.##.#.#.#.#", "#....c.#..c#", "#.####.###.#", "#.c#.#.....#",
-      "##.#.#.#.###", "#..#c.c#.c.#", "############"},
+     {"############", "#c...#c....#", "#.##.#.#.#.#", "#....c.#..c#", "#.####.###.#", "#.c#.#.....#", "##.#.#.#.###",
+      "#..#c.c#.c.#", "############"},
      800},
 };
 
@@ -66,11 +66,16 @@ const MapText& map_text(MazeId id) {
 
 char kind_char(CellKind k) {
   switch (k) {
-    case CellKind::wall: return '#';
-    case CellKind::empty: return '.';
-    case CellKind::reset: return 'r';
-    case CellKind::goal: return 'g';
-    case CellKind::combined: return 'c';
+    case CellKind::wall:
+      return '#';
+    case CellKind::empty:
+      return '.';
+    case CellKind::reset:
+      return 'r';
+    case CellKind::goal:
+      return 'g';
+    case CellKind::combined:
+      return 'c';
   }
   return '?';
 }
@@ -89,17 +94,29 @@ core::Expected<MazeMap> MazeMap::parse(const std::vector<std::string>& rows, dou
   m.cells_.reserve(static_cast<std::size_t>(m.rows_) * m.cols_);
   for (std::size_t i = 0; i < rows.size(); ++i) {
     if (static_cast<int>(rows[i].size()) != m.cols_) {
-      return core::make_error(core::ErrorCode::invalid_argument,
-                              "maze map row " + std::to_string(i) + " has " + std::to_string(rows[i].size()) +
-                                  " cells, row 0 has " + std::to_string(m.cols_));
+      return core::make_error(core::ErrorCode::invalid_argument, "maze map row " + std::to_string(i) + " has " +
+                                                                     std::to_string(rows[i].size()) +
+                                                                     " cells, row 0 has " + std::to_string(m.cols_));
     }
     for (char ch : rows[i]) {
       switch (ch) {
-        case '#': case '1': m.cells_.push_back(CellKind::wall); break;
-        case '.': case '0': m.cells_.push_back(CellKind::empty); break;
-        case 'r': m.cells_.push_back(CellKind::reset); break;
-        case 'g': m.cells_.push_back(CellKind::goal); break;
-        case 'c': m.cells_.push_back(CellKind::combined); break;
+        case '#':
+        case '1':
+          m.cells_.push_back(CellKind::wall);
+          break;
+        case '.':
+        case '0':
+          m.cells_.push_back(CellKind::empty);
+          break;
+        case 'r':
+          m.cells_.push_back(CellKind::reset);
+          break;
+        case 'g':
+          m.cells_.push_back(CellKind::goal);
+          break;
+        case 'c':
+          m.cells_.push_back(CellKind::combined);
+          break;
         default:
           return core::make_error(core::ErrorCode::invalid_argument,
                                   std::string("maze map: unknown cell character '") + ch + "' (use # . r g c)");
@@ -159,11 +176,20 @@ void MazeMap::build_candidates() {
     for (int j = 0; j < cols_; ++j) {
       const Xy p = cell_center({i, j});
       switch (kind({i, j})) {
-        case CellKind::reset: reset.push_back(p); break;
-        case CellKind::goal: goal.push_back(p); break;
-        case CellKind::combined: combined.push_back(p); break;
-        case CellKind::empty: empty.push_back(p); break;
-        case CellKind::wall: break;
+        case CellKind::reset:
+          reset.push_back(p);
+          break;
+        case CellKind::goal:
+          goal.push_back(p);
+          break;
+        case CellKind::combined:
+          combined.push_back(p);
+          break;
+        case CellKind::empty:
+          empty.push_back(p);
+          break;
+        case CellKind::wall:
+          break;
       }
     }
   }
@@ -198,7 +224,9 @@ std::vector<std::vector<Xy>> wall_loops(const MazeMap& maze, double inset) {
     int x0, y0, x1, y1;
   };
   std::vector<Edge> edges;
-  auto free_cell = [&](int i, int j) { return i >= 0 && i < maze.rows() && j >= 0 && j < maze.cols() && !maze.is_wall({i, j}); };
+  auto free_cell = [&](int i, int j) {
+    return i >= 0 && i < maze.rows() && j >= 0 && j < maze.cols() && !maze.is_wall({i, j});
+  };
   // One unit edge per wall/free face, wall on the left. The scan includes a ring of virtual
   // walls around the map so a map with free border cells is still enclosed.
   for (int i = -1; i <= maze.rows(); ++i) {

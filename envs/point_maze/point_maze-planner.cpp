@@ -33,7 +33,8 @@ QIterationPlanner::QIterationPlanner(const MazeMap& maze) : rows_(maze.rows()), 
 
 bool QIterationPlanner::plan(Cell start, Cell goal, std::vector<int>& next) {
   const int n = rows_ * cols_;
-  core::check(start.row >= 0 && start.row < rows_ && start.col >= 0 && start.col < cols_, "plan: start outside the map");
+  core::check(start.row >= 0 && start.row < rows_ && start.col >= 0 && start.col < cols_,
+              "plan: start outside the map");
   core::check(goal.row >= 0 && goal.row < rows_ && goal.col >= 0 && goal.col < cols_, "plan: goal outside the map");
   core::check(static_cast<int>(next.size()) == n, "plan: next must be (rows x cols)");
   const int g = index(goal);

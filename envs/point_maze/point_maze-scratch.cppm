@@ -42,8 +42,8 @@ class ScratchPool {
   bool walls_ = true;
   std::atomic<Scratch*> fast_{nullptr};
   std::mutex mutex_;
-  std::vector<Scratch*> free_;                  // guarded by mutex_
-  std::vector<std::unique_ptr<Scratch>> all_;   // guarded by mutex_; owns every Scratch
+  std::vector<Scratch*> free_;                 // guarded by mutex_
+  std::vector<std::unique_ptr<Scratch>> all_;  // guarded by mutex_; owns every Scratch
 };
 
 }  // namespace mimic::envs::point_maze

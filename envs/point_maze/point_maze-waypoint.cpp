@@ -67,7 +67,7 @@ void WaypointExpert::act(int i, std::span<const double> obs, std::span<double> a
     goal = *fixed_goal_;
   } else {
     core::check(obs.size() == 8, "WaypointExpert: observation must be the 8-D PointMaze v3 layout");
-    pos = {obs[4], obs[5]};  // achieved_goal
+    pos = {obs[4], obs[5]};   // achieved_goal
     goal = {obs[6], obs[7]};  // desired_goal
   }
   vel = {obs[2], obs[3]};

@@ -24,8 +24,7 @@ struct Layer {
 class CourseMlp final : public Expert {
  public:
   CourseMlp(Layer l0, Layer l1, Layer l2, double noise_std)
-      : l0_(std::move(l0)), l1_(std::move(l1)), l2_(std::move(l2)), noise_std_(noise_std),
-        h0_(l0_.out), h1_(l1_.out) {}
+      : l0_(std::move(l0)), l1_(std::move(l1)), l2_(std::move(l2)), noise_std_(noise_std), h0_(l0_.out), h1_(l1_.out) {}
 
   void prepare(int n_envs, std::uint64_t seed) override { noise_.prepare(n_envs, seed); }
 
@@ -56,20 +55,22 @@ class CourseMlp final : public Expert {
 
   Layer l0_, l1_, l2_;
   double noise_std_;
-  std::vector<double> h0_, h1_;   // (256) hidden activations, reused
+  std::vector<double> h0_, h1_;  // (256) hidden activations, reused
   ActionNoise noise_;
 };
 
-core::Expected<Layer> load_layer(const std::vector<NpyArray>& arrays, const std::string& path, const std::string& prefix,
-                                 int in, int out) {
+core::Expected<Layer> load_layer(const std::vector<NpyArray>& arrays, const std::string& path,
+                                 const std::string& prefix, int in, int out) {
   const NpyArray* w = find_array(arrays, prefix + "_weight");
   const NpyArray* b = find_array(arrays, prefix + "_bias");
   const auto bad = [&](const std::string& what) {
     return core::make_error(core::ErrorCode::mismatch, what).with_context("reacher-course-mlp weights " + path);
   };
   if (!w || !b) return bad("missing " + prefix + "_weight or " + prefix + "_bias");
-  if (w->shape != std::vector<std::int64_t>{out, in}) return bad(prefix + "_weight must be " + std::to_string(out) + "x" + std::to_string(in));
-  if (b->shape != std::vector<std::int64_t>{out}) return bad(prefix + "_bias must have " + std::to_string(out) + " values");
+  if (w->shape != std::vector<std::int64_t>{out, in})
+    return bad(prefix + "_weight must be " + std::to_string(out) + "x" + std::to_string(in));
+  if (b->shape != std::vector<std::int64_t>{out})
+    return bad(prefix + "_bias must have " + std::to_string(out) + " values");
   Layer l;
   l.in = in;
   l.out = out;
@@ -91,7 +92,8 @@ core::Expected<std::unique_ptr<Expert>> make_reacher_course_mlp(const std::strin
   if (!l1) return l1.error();
   auto l2 = load_layer(*arrays, npz_path, "mean", hidden, 2);
   if (!l2) return l2.error();
-  return std::unique_ptr<Expert>(std::make_unique<CourseMlp>(std::move(*l0), std::move(*l1), std::move(*l2), noise_std));
+  return std::unique_ptr<Expert>(
+      std::make_unique<CourseMlp>(std::move(*l0), std::move(*l1), std::move(*l2), noise_std));
 }
 
 }  // namespace mimic::envs::reacher

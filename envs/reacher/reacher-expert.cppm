@@ -7,10 +7,10 @@ export namespace mimic::envs::reacher {
 
 /// Gains of the analytic Reacher expert.
 struct ReacherExpertOptions {
-  double kp = 225.0;        // joint stiffness, rad/s^2 per rad (natural frequency 15 rad/s)
-  double kd = 30.0;         // joint damping, rad/s^2 per rad/s (critically damped)
-  double noise_std = 0.0;   // Gaussian action noise sigma, added after the controller (not clipped:
-                            // the env clamps ctrl, rewards see the noisy action)
+  double kp = 225.0;       // joint stiffness, rad/s^2 per rad (natural frequency 15 rad/s)
+  double kd = 30.0;        // joint damping, rad/s^2 per rad/s (critically damped)
+  double noise_std = 0.0;  // Gaussian action noise sigma, added after the controller (not clipped:
+                           // the env clamps ctrl, rewards see the noisy action)
 };
 
 /// Analytic expert for both Reacher versions (reads obs[0:8], so 10- and 11-D observations):

@@ -24,7 +24,8 @@ bt::ArticulationDesc reacher_model(bool legacy_capsule_inertia) {
   // body0 sits at (0, 0, 0.01); body1 at 0.1 along link 0; the fingertip body is rigidly fixed
   // to link 1, so it is merged into it (one link fewer for Bullet's ABA).
   d.chain.links.push_back({bt::JointType::revolute, {0.0, 0.0, 1.0}, {0.0, 0.0, 0.01}, link});
-  d.chain.links.push_back({bt::JointType::revolute, {0.0, 0.0, 1.0}, {kLink0Length, 0.0, 0.0}, bt::combine(link, fingertip)});
+  d.chain.links.push_back(
+      {bt::JointType::revolute, {0.0, 0.0, 1.0}, {kLink0Length, 0.0, 0.0}, bt::combine(link, fingertip)});
   bt::DofParams joint0;
   joint0.armature = 1.0;
   joint0.damping = kJointDamping;

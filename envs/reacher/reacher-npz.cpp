@@ -58,9 +58,12 @@ core::Expected<NpyArray> parse_npy(const std::string& path, const std::string& n
     pos = comma + 1;
   }
   std::size_t item = 0;
-  if (out.dtype == "<f4") item = 4;
-  else if (out.dtype == "<f8" || out.dtype == "<i8") item = 8;
-  else return core::make_error(core::ErrorCode::unsupported, where + "dtype " + out.dtype + " is not supported")
+  if (out.dtype == "<f4")
+    item = 4;
+  else if (out.dtype == "<f8" || out.dtype == "<i8")
+    item = 8;
+  else
+    return core::make_error(core::ErrorCode::unsupported, where + "dtype " + out.dtype + " is not supported")
         .with_context("npz " + path);
   const std::size_t data = start + header_len;
   if (b.size() < data + count * item) return corrupt(path, where + "truncated data");

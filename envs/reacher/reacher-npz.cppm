@@ -9,10 +9,10 @@ export namespace mimic::envs::reacher {
 
 /// One array of an .npz archive, converted to double.
 struct NpyArray {
-  std::string name;                  // entry name without ".npy"
-  std::string dtype;                 // NumPy descr, e.g. "<f4"
-  std::vector<std::int64_t> shape;   // C order
-  std::vector<double> values;        // (prod(shape)) row-major
+  std::string name;                 // entry name without ".npy"
+  std::string dtype;                // NumPy descr, e.g. "<f4"
+  std::vector<std::int64_t> shape;  // C order
+  std::vector<double> values;       // (prod(shape)) row-major
 };
 
 /// Reads an uncompressed (np.savez) archive of little-endian float32/float64/int64 C-order

@@ -27,7 +27,7 @@ struct Entry {
 
 /// Splits "key=value" options, rejecting keys not in `allowed` (error names the env and the valid keys).
 core::Expected<std::vector<std::pair<std::string, std::string>>> parse_params(const EnvInfo& info,
-                                                                            const std::vector<std::string>& params);
+                                                                              const std::vector<std::string>& params);
 
 /// "1"/"true"/"0"/"false" -> bool; the error names the option and the env.
 core::Expected<bool> param_bool(const EnvInfo& info, const std::string& key, const std::string& value);

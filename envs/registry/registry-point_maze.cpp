@@ -89,8 +89,9 @@ Entry v3_entry(const std::string& name, const pm::PointMazeOptions& base) {
 Entry course_entry() {
   Entry e;
   e.info.name = "pointmaze-course";
-  e.info.summary = "the course's fixed-goal MEDIUM maze: goal (-2, 2), start (-0.5, -2) +- 0.25, obs [x, y, vx, vy], "
-                   "300 steps, terminates on success";
+  e.info.summary =
+      "the course's fixed-goal MEDIUM maze: goal (-2, 2), start (-0.5, -2) +- 0.25, obs [x, y, vx, vy], "
+      "300 steps, terminates on success";
   e.info.family = EnvFamily::point_maze;
   e.info.maze = layout(pm::MazeMap::builtin(pm::MazeId::medium));
   e.info.goal_offset = 0;
@@ -109,7 +110,8 @@ Entry course_entry() {
     if (options.max_steps > 0) o.max_steps = options.max_steps;
     return pm::make_point_maze_course(o);
   };
-  e.make_expert = [](std::string_view mode, const EnvOptions&, double noise) -> core::Expected<std::unique_ptr<Expert>> {
+  e.make_expert = [](std::string_view mode, const EnvOptions&,
+                     double noise) -> core::Expected<std::unique_ptr<Expert>> {
     if (mode == "waypoint") {
       return std::unique_ptr<Expert>(std::make_unique<pm::WaypointExpert>(pm::MazeMap::builtin(pm::MazeId::medium),
                                                                           waypoint(noise), pm::kCourseGoal));

@@ -28,8 +28,8 @@ enum class EnvFamily { reacher, inverted_pendulum, point_maze };
 struct MazeLayout {
   int rows = 0;
   int cols = 0;
-  double scale = 1.0;                // cell size in metres
-  std::vector<std::uint8_t> walls;   // (rows x cols) 1 = wall cell
+  double scale = 1.0;               // cell size in metres
+  std::vector<std::uint8_t> walls;  // (rows x cols) 1 = wall cell
 };
 
 /// One key of a dict observation as the env flattens it (Gymnasium-Robotics' Dict spaces).

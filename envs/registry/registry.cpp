@@ -1,11 +1,11 @@
 module;
 #include <algorithm>
 #include <cmath>
-#include <functional>
 #include <cstdint>
 #include <cstdlib>
-#include <span>
+#include <functional>
 #include <memory>
+#include <span>
 #include <string>
 #include <string_view>
 #include <utility>
@@ -46,9 +46,10 @@ core::Expected<const Entry*> find(std::string_view name) {
     if (e.info.name == name) return &e;
   }
   const std::vector<std::string> names = env_names();
-  return core::make_error(core::ErrorCode::invalid_argument,
-                          "unknown env '" + std::string(name) + "'; valid: " +
-                              (names.empty() ? std::string("(none: no environment module is built yet)") : joined(names)));
+  return core::make_error(
+      core::ErrorCode::invalid_argument,
+      "unknown env '" + std::string(name) +
+          "'; valid: " + (names.empty() ? std::string("(none: no environment module is built yet)") : joined(names)));
 }
 
 // Per-env Gaussian noise from streams derived from the expert's seed, so noisy demonstrations
@@ -83,7 +84,7 @@ class NoisyExpert final : public Expert {
 }  // namespace
 
 core::Expected<std::vector<std::pair<std::string, std::string>>> parse_params(const EnvInfo& info,
-                                                                            const std::vector<std::string>& params) {
+                                                                              const std::vector<std::string>& params) {
   std::vector<std::pair<std::string, std::string>> out;
   for (const std::string& p : params) {
     const auto eq = p.find('=');
@@ -92,8 +93,8 @@ core::Expected<std::vector<std::pair<std::string, std::string>>> parse_params(co
     for (const std::string& allowed : info.params) known = known || allowed.substr(0, allowed.find('=')) == key;
     if (eq == std::string::npos || !known) {
       return core::make_error(core::ErrorCode::invalid_argument,
-                              "unknown option '" + p + "' for env " + info.name + "; valid: " +
-                                  (info.params.empty() ? std::string("(none)") : joined(info.params)));
+                              "unknown option '" + p + "' for env " + info.name +
+                                  "; valid: " + (info.params.empty() ? std::string("(none)") : joined(info.params)));
     }
     out.emplace_back(key, p.substr(eq + 1));
   }
@@ -133,7 +134,8 @@ core::Expected<std::unique_ptr<Env>> make_env(std::string_view name, const EnvOp
   auto entry = find(name);
   if (!entry) return entry.error();
   if (options.max_steps < 0) {
-    return core::make_error(core::ErrorCode::invalid_argument, "max_steps must be >= 0, got " + std::to_string(options.max_steps));
+    return core::make_error(core::ErrorCode::invalid_argument,
+                            "max_steps must be >= 0, got " + std::to_string(options.max_steps));
   }
   return (*entry)->make_env(options);
 }
@@ -150,8 +152,8 @@ core::Expected<std::unique_ptr<Expert>> make_expert(std::string_view env_name, c
   bool known = false;
   for (const std::string& m : info.expert_modes) known = known || m == mode;
   if (!known) {
-    return core::make_error(core::ErrorCode::invalid_argument,
-                            "unknown expert mode '" + mode + "' for env " + info.name + "; valid: " + joined(info.expert_modes));
+    return core::make_error(core::ErrorCode::invalid_argument, "unknown expert mode '" + mode + "' for env " +
+                                                                   info.name + "; valid: " + joined(info.expert_modes));
   }
   if (!std::isfinite(options.noise_sigma) || options.noise_sigma < 0.0) {
     return core::make_error(core::ErrorCode::invalid_argument,

@@ -1,6 +1,6 @@
 module;
-#include <algorithm>
 #include <cairo.h>
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -84,8 +84,10 @@ struct Renderer::Impl {
 
   View view() const {
     switch (info.family) {
-      case EnvFamily::reacher: return {-0.36, 0.36, -0.36, 0.36};
-      case EnvFamily::inverted_pendulum: return {-1.45, 1.45, -1.1, 1.8};
+      case EnvFamily::reacher:
+        return {-0.36, 0.36, -0.36, 0.36};
+      case EnvFamily::inverted_pendulum:
+        return {-1.45, 1.45, -1.1, 1.8};
       case EnvFamily::point_maze: {
         const double w = info.maze.cols * info.maze.scale, h = info.maze.rows * info.maze.scale;
         return {-w / 2, w / 2, -h / 2, h / 2};
@@ -215,9 +217,9 @@ Renderer::~Renderer() = default;
 
 core::Expected<Renderer> Renderer::create(const registry::EnvInfo& info, const EnvSpec& spec, int width, int height) {
   if (width < 64 || height < 64 || width % 2 || height % 2 || width > 8192 || height > 8192) {
-    return core::make_error(core::ErrorCode::invalid_argument,
-                            "frame size " + std::to_string(width) + "x" + std::to_string(height) +
-                                " must be even and between 64 and 8192");
+    return core::make_error(
+        core::ErrorCode::invalid_argument,
+        "frame size " + std::to_string(width) + "x" + std::to_string(height) + " must be even and between 64 and 8192");
   }
   const int need_nq = info.family == EnvFamily::reacher ? 4 : 2;
   if (spec.nq < need_nq) {
@@ -237,8 +239,8 @@ core::Expected<Renderer> Renderer::create(const registry::EnvInfo& info, const E
   impl->image.rgb.assign(static_cast<std::size_t>(width) * height * 3, 0);
   impl->surface = cairo_image_surface_create(CAIRO_FORMAT_RGB24, width, height);
   if (cairo_surface_status(impl->surface) != CAIRO_STATUS_SUCCESS) {
-    return core::make_error(core::ErrorCode::io, std::string("cairo: ") +
-                                                     cairo_status_to_string(cairo_surface_status(impl->surface)));
+    return core::make_error(core::ErrorCode::io,
+                            std::string("cairo: ") + cairo_status_to_string(cairo_surface_status(impl->surface)));
   }
   impl->cr = cairo_create(impl->surface);
   cairo_set_antialias(impl->cr, CAIRO_ANTIALIAS_BEST);
@@ -255,8 +257,12 @@ const Image& Renderer::draw(const EnvData& data, int i, const Overlay& overlay) 
   cairo_paint(cr);
   m.set_world_transform();
   switch (m.info.family) {
-    case EnvFamily::reacher: m.draw_reacher(qpos); break;
-    case EnvFamily::inverted_pendulum: m.draw_pendulum(qpos); break;
+    case EnvFamily::reacher:
+      m.draw_reacher(qpos);
+      break;
+    case EnvFamily::inverted_pendulum:
+      m.draw_pendulum(qpos);
+      break;
     case EnvFamily::point_maze: {
       if (overlay.step == 0) m.trail.clear();
       m.trail.push_back(qpos[0]);

@@ -1,25 +1,24 @@
 module;
 #include <cairo.h>
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
 #include <cerrno>
 #include <csignal>
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
-#include <fcntl.h>
 #include <filesystem>
 #include <memory>
-#include <spawn.h>
 #include <string>
 #include <string_view>
-#include <sys/stat.h>
-#include <sys/wait.h>
-#include <unistd.h>
 #include <utility>
 #include <vector>
 module mimic.envs.render;
 import mimic.core;
-
 
 namespace mimic::envs::render {
 namespace {
@@ -46,9 +45,10 @@ core::Expected<VideoFormat> format_for_path(std::string_view path) {
   if (ends_with(path, ".gif")) return VideoFormat::gif;
   std::error_code ec;
   if (ends_with(path, "/") || std::filesystem::is_directory(std::string(path), ec)) return VideoFormat::png_frames;
-  return core::make_error(core::ErrorCode::invalid_argument,
-                          "out " + std::string(path) +
-                              ": unknown output kind; valid: a .mp4 file, a .gif file, or a directory ending in / for PNG frames");
+  return core::make_error(
+      core::ErrorCode::invalid_argument,
+      "out " + std::string(path) +
+          ": unknown output kind; valid: a .mp4 file, a .gif file, or a directory ending in / for PNG frames");
 }
 
 struct FrameSink::Impl {
@@ -132,9 +132,9 @@ core::Expected<FrameSink> FrameSink::open(const std::string& destination, VideoF
   ::fcntl(fds[1], F_SETFD, FD_CLOEXEC);
   const std::string size = std::to_string(width) + "x" + std::to_string(height);
   const std::string rate = std::to_string(fps);
-  std::vector<std::string> args = {"ffmpeg", "-hide_banner", "-loglevel", "error", "-y",
-                                   "-f", "rawvideo", "-pix_fmt", "rgb24", "-video_size", size,
-                                   "-framerate", rate, "-i", "pipe:0", "-an"};
+  std::vector<std::string> args = {"ffmpeg",   "-hide_banner", "-loglevel", "error",       "-y", "-f",
+                                   "rawvideo", "-pix_fmt",     "rgb24",     "-video_size", size, "-framerate",
+                                   rate,       "-i",           "pipe:0",    "-an"};
   if (format == VideoFormat::mp4) {
     for (const char* a : {"-c:v", "libx264", "-pix_fmt", "yuv420p", "-preset", "medium", "-crf", "20", "-movflags",
                           "+faststart", "-f", "mp4"}) {
@@ -175,7 +175,8 @@ core::Expected<FrameSink> FrameSink::open(const std::string& destination, VideoF
 
 core::Expected<void> FrameSink::write(const Image& frame) {
   Impl& m = *impl_;
-  core::check(frame.width == m.width && frame.height == m.height, "FrameSink::write: frame size differs from the sink's");
+  core::check(frame.width == m.width && frame.height == m.height,
+              "FrameSink::write: frame size differs from the sink's");
   if (m.format == VideoFormat::png_frames) {
     cairo_surface_t* s = cairo_image_surface_create(CAIRO_FORMAT_RGB24, m.width, m.height);
     cairo_surface_flush(s);
@@ -194,7 +195,8 @@ core::Expected<void> FrameSink::write(const Image& frame) {
     const std::string path = m.destination + "/" + name;
     const cairo_status_t status = cairo_surface_write_to_png(s, path.c_str());
     cairo_surface_destroy(s);
-    if (status != CAIRO_STATUS_SUCCESS) return sink_error(path, std::string("cannot write PNG: ") + cairo_status_to_string(status));
+    if (status != CAIRO_STATUS_SUCCESS)
+      return sink_error(path, std::string("cannot write PNG: ") + cairo_status_to_string(status));
     ++m.frames;
     return {};
   }

@@ -36,9 +36,9 @@ mimic::core::Expected<void> configure_sampler(pol::DiffusionPolicy& dp, const Me
   if (!kind) return kind.error();
   const int steps = std::atoi(lookup(meta, "eval_sampling_steps", "10").c_str());
   if (steps < 1 || steps > dp.spec().num_train_steps)
-    return mimic::core::make_error(mimic::core::ErrorCode::corrupt,
-                                   "eval_sampling_steps " + std::to_string(steps) + " is outside 1.." +
-                                       std::to_string(dp.spec().num_train_steps));
+    return mimic::core::make_error(
+        mimic::core::ErrorCode::corrupt,
+        "eval_sampling_steps " + std::to_string(steps) + " is outside 1.." + std::to_string(dp.spec().num_train_steps));
   dp.set_sampler(*kind, steps);
   dp.set_bf16(lookup(meta, "eval_bf16", "false") == "true");
   return {};
@@ -48,7 +48,8 @@ mimic::core::Expected<void> configure_sampler(pol::DiffusionPolicy& dp, const Me
 
 int main(int argc, char** argv) {
   if (argc < 2 || argc > 5) {
-    std::fprintf(stderr, "usage: embed CHECKPOINT [STEPS=1000] [BATCH=8] [EPISODE=the run's episode_length, else 100]\n");
+    std::fprintf(stderr,
+                 "usage: embed CHECKPOINT [STEPS=1000] [BATCH=8] [EPISODE=the run's episode_length, else 100]\n");
     return 2;
   }
   const int steps = argc > 2 ? std::atoi(argv[2]) : 1000;
@@ -83,7 +84,8 @@ int main(int argc, char** argv) {
     std::printf("%s, sampler %s %zu steps\n", pol::describe(dp.spec()).c_str(),
                 std::string(pol::sampler_name(dp.plan().kind)).c_str(), dp.plan().timesteps.size());
   }
-  const int episode = episode_arg > 0 ? episode_arg : std::atoi(lookup(ckpt->metadata, "episode_length", "100").c_str());
+  const int episode =
+      episode_arg > 0 ? episode_arg : std::atoi(lookup(ckpt->metadata, "episode_length", "100").c_str());
   if (episode <= 0) {
     std::fprintf(stderr, "embed: checkpoint %s has episode_length %d\n", path.c_str(), episode);
     return 2;

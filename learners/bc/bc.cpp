@@ -15,9 +15,9 @@ namespace mimic::learners::bc {
 core::Expected<BcResult> train_bc(policies::Policy& policy, const Transitions& data, const BcOptions& o,
                                   core::Rng& data_rng, std::FILE* out, const EpochHook& hook, Trainer* external) {
   if (data.size() < o.batch_size) {
-    return core::make_error(core::ErrorCode::invalid_argument,
-                            "bc: the dataset has " + std::to_string(data.size()) + " samples, fewer than batch_size " +
-                                std::to_string(o.batch_size));
+    return core::make_error(core::ErrorCode::invalid_argument, "bc: the dataset has " + std::to_string(data.size()) +
+                                                                   " samples, fewer than batch_size " +
+                                                                   std::to_string(o.batch_size));
   }
   std::optional<Trainer> own;
   if (!external) own.emplace(policy, optim::adam(o.lr));
@@ -33,7 +33,8 @@ core::Expected<BcResult> train_bc(policies::Policy& policy, const Transitions& d
       done += count;
       const double mean = loss->sum / loss->batches;
       result.epoch_losses.push_back(mean);
-      if (out && o.log_every > 0) std::fprintf(out, "Iteration %lld, loss: %s\n", static_cast<long long>(done - 1), python_repr(mean).c_str());
+      if (out && o.log_every > 0)
+        std::fprintf(out, "Iteration %lld, loss: %s\n", static_cast<long long>(done - 1), python_repr(mean).c_str());
       if (hook) {
         if (auto ok = hook(block, trainer.steps(), mean); !ok) return ok.error();
       }

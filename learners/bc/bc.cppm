@@ -12,13 +12,13 @@ export namespace mimic::learners::bc {
 
 /// Behaviour-cloning settings (ALGORITHMS §2, §3; the config keys of the same names).
 struct BcOptions {
-  int num_epochs = 500;          // passes over the shuffled data (579/571 style)
-  std::int64_t num_iters = 0;    // > 0: this many minibatches instead of epochs (ManiSkill style)
-  int batch_size = 32;           // full batches only; the partial one is dropped
-  double lr = 1e-4;              // Adam, constant
-  int log_every = 1;             // loss line every N epochs (iterations in iteration mode); 0 = none
-  double log_divisor = 0.0;      // 0: running loss / batches (579); 10 reproduces 571's running_loss/10.
-  int start_epoch = 0;           // --resume: epochs (iteration mode: log blocks) already done
+  int num_epochs = 500;        // passes over the shuffled data (579/571 style)
+  std::int64_t num_iters = 0;  // > 0: this many minibatches instead of epochs (ManiSkill style)
+  int batch_size = 32;         // full batches only; the partial one is dropped
+  double lr = 1e-4;            // Adam, constant
+  int log_every = 1;           // loss line every N epochs (iterations in iteration mode); 0 = none
+  double log_divisor = 0.0;    // 0: running loss / batches (579); 10 reproduces 571's running_loss/10.
+  int start_epoch = 0;         // --resume: epochs (iteration mode: log blocks) already done
 };
 
 /// Called after every epoch (or every log_every iterations) with the epoch index, the optimiser steps

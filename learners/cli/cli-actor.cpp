@@ -16,7 +16,9 @@ namespace mimic::learners::cli {
 PolicyActor::PolicyActor(std::unique_ptr<policies::Policy> policy, policies::ActMode mode)
     : policy_(std::move(policy)), mode_(mode) {}
 
-void PolicyActor::prepare(int, std::uint64_t seed) { rng_ = {core::Rng(core::mix64(seed, 0x706f6c696379ull))}; }  // "policy"
+void PolicyActor::prepare(int, std::uint64_t seed) {
+  rng_ = {core::Rng(core::mix64(seed, 0x706f6c696379ull))};
+}  // "policy"
 
 void PolicyActor::begin_episode(int, std::span<const double>) {
   const int row = 0;

@@ -28,7 +28,8 @@ void print_usage(std::FILE* out) {
 }  // namespace
 
 bool add_command(Command command) {
-  core::check(command.run != nullptr && !command.name.empty(), "add_command: a command needs a name and a run function");
+  core::check(command.run != nullptr && !command.name.empty(),
+              "add_command: a command needs a name and a run function");
   for (const Command& c : table()) core::check(c.name != command.name, "add_command: duplicate command name");
   table().push_back(std::move(command));
   return true;

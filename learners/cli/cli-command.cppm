@@ -12,8 +12,8 @@ inline constexpr int kExitBadInput = 2;
 /// One `mimic <name>` subcommand. Each lives in its own cmd-<name>.cpp in the executable and
 /// registers itself at static-initialisation time, so adding a subcommand is adding a file.
 struct Command {
-  std::string name;                     // the word after `mimic`, e.g. "serve"
-  std::string summary;                  // one line for `mimic --help`
+  std::string name;                             // the word after `mimic`, e.g. "serve"
+  std::string summary;                          // one line for `mimic --help`
   int (*run)(int argc, char** argv) = nullptr;  // argv[0] is "mimic <name>"; returns the exit status
 };
 

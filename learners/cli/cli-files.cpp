@@ -1,4 +1,5 @@
 module;
+#include <unistd.h>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
@@ -9,7 +10,6 @@ module;
 #include <string>
 #include <string_view>
 #include <system_error>
-#include <unistd.h>
 module mimic.learners.cli;
 import mimic.core;
 

@@ -18,11 +18,11 @@ struct Monitor {
   const envs::Env& env;
   policies::Policy& policy;
   RunFolder& run;
-  EvalProtocol protocol;    // the periodic protocol (its own streams, so it never changes the run)
-  int every = 0;            // evaluate after every `every` units (0 = never)
-  double best = -1.0;       // best periodic success rate so far
-  bool saved_best = false;  // best.ckpt has been written
-  nn::ParamSet last_good;   // the weights after unit last_good_epoch, the last that left them finite
+  EvalProtocol protocol;     // the periodic protocol (its own streams, so it never changes the run)
+  int every = 0;             // evaluate after every `every` units (0 = never)
+  double best = -1.0;        // best periodic success rate so far
+  bool saved_best = false;   // best.ckpt has been written
+  nn::ParamSet last_good;    // the weights after unit last_good_epoch, the last that left them finite
   int last_good_epoch = -1;  // the unit last_good belongs to (-1: none yet, the initial weights)
 
   /// Whether a periodic evaluation (and its line) follows unit `epoch` (0-based).

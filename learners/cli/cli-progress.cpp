@@ -1,4 +1,6 @@
 module;
+#include <sys/types.h>
+#include <unistd.h>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -7,8 +9,6 @@ module;
 #include <cstdlib>
 #include <cstring>
 #include <string>
-#include <sys/types.h>
-#include <unistd.h>
 module mimic.learners.cli;
 import mimic.core;
 
@@ -43,7 +43,8 @@ core::Expected<ProgressStyle> parse_progress_style(const std::string& name, std:
     const bool dumb = term != nullptr && std::strcmp(term, "dumb") == 0;
     return stream && ::isatty(::fileno(stream)) && !dumb ? ProgressStyle::bar : ProgressStyle::plain;
   }
-  return core::make_error(core::ErrorCode::invalid_argument, "unknown progress style '" + name + "'; valid: auto, bar, plain, off");
+  return core::make_error(core::ErrorCode::invalid_argument,
+                          "unknown progress style '" + name + "'; valid: auto, bar, plain, off");
 }
 
 std::string format_duration(double seconds) {
@@ -59,8 +60,13 @@ std::string format_duration(double seconds) {
   return buf;
 }
 
-Progress::Progress(std::FILE* stream, ProgressStyle style, std::string label, std::string rate_unit, int total, Clock clock)
-    : stream_(stream), style_(style), label_(std::move(label)), rate_unit_(std::move(rate_unit)), total_(std::max(total, 1)),
+Progress::Progress(std::FILE* stream, ProgressStyle style, std::string label, std::string rate_unit, int total,
+                   Clock clock)
+    : stream_(stream),
+      style_(style),
+      label_(std::move(label)),
+      rate_unit_(std::move(rate_unit)),
+      total_(std::max(total, 1)),
       clock_(std::move(clock)) {
   start_ = now();
 }
@@ -78,7 +84,8 @@ void Progress::set_start(int done, std::int64_t count) {
   last_plain_tenth_ = static_cast<int>(static_cast<std::int64_t>(done) * 10 / total_);
 }
 
-std::string Progress::line(int done, std::int64_t count, double fraction, double elapsed, const std::string& extra) const {
+std::string Progress::line(int done, std::int64_t count, double fraction, double elapsed,
+                           const std::string& extra) const {
   if (fraction < 0) fraction = static_cast<double>(done) / total_;
   fraction = std::clamp(fraction, 0.0, 1.0);
   // Only this process's share of the work: a resumed run started at start_done_ of total_.
@@ -87,7 +94,8 @@ std::string Progress::line(int done, std::int64_t count, double fraction, double
   std::string s = label_ + " " + std::to_string(done) + "/" + std::to_string(total_);
   if (!extra.empty()) s += ", " + extra;
   s += ", " + std::to_string(count) + " " + rate_unit_;
-  s += ", " + rate_text(elapsed > 0 ? static_cast<double>(count - start_count_) / elapsed : NAN) + " " + rate_unit_ + "/s";
+  s += ", " + rate_text(elapsed > 0 ? static_cast<double>(count - start_count_) / elapsed : NAN) + " " + rate_unit_ +
+       "/s";
   s += ", " + format_duration(elapsed) + " elapsed";
   s += ", ETA " + (share > 0 ? format_duration(elapsed * (1.0 - fraction) / share) : std::string("?"));
   return s;
@@ -162,7 +170,8 @@ ssize_t write_clearing(void* cookie, const char* buf, std::size_t size) {
 }  // namespace
 
 std::FILE* progress_aware_stdout(Progress& progress) {
-  if (progress.style() != ProgressStyle::bar || !::isatty(::fileno(stdout)) || !::isatty(::fileno(stderr))) return stdout;
+  if (progress.style() != ProgressStyle::bar || !::isatty(::fileno(stdout)) || !::isatty(::fileno(stderr)))
+    return stdout;
   cookie_io_functions_t io{};
   io.write = &write_clearing;
   std::FILE* f = ::fopencookie(&progress, "w", io);

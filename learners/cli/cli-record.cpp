@@ -63,7 +63,8 @@ data::Dataset collect_dataset(const envs::Env& env, envs::Expert* expert, const 
   const auto record_state = [&](data::Episode& ep) {
     push_row(ep.infos["qpos"], std::span<const double>(d.qpos).first(static_cast<std::size_t>(spec.nq)));
     push_row(ep.infos["qvel"], std::span<const double>(d.qvel).first(static_cast<std::size_t>(spec.nv)));
-    if (goal) push_row(ep.infos["goal"], std::span<const double>(d.aux).subspan(static_cast<std::size_t>(info.goal_offset), 2));
+    if (goal)
+      push_row(ep.infos["goal"], std::span<const double>(d.aux).subspan(static_cast<std::size_t>(info.goal_offset), 2));
     ep.success.push_back(d.success[0]);
     const auto obs = env.obs(d, 0);
     ep.observations.insert(ep.observations.end(), obs.begin(), obs.end());
@@ -139,8 +140,8 @@ core::Expected<ReplayReport> replay_episode(const envs::Env& env, const envs::re
   const data::InfoColumn* goal = info.goal_offset >= 0 ? find("goal", 2) : nullptr;
   if (info.goal_offset >= 0 && !goal) return bad("no infos/goal (" + std::to_string(n + 1) + " x 2)");
   if (static_cast<std::int64_t>(ep.actions.size()) != n * spec.act_dim) {
-    return bad("actions have " + std::to_string(ep.actions.size()) + " values, expected " + std::to_string(n) + " x act_dim " +
-               std::to_string(spec.act_dim));
+    return bad("actions have " + std::to_string(ep.actions.size()) + " values, expected " + std::to_string(n) +
+               " x act_dim " + std::to_string(spec.act_dim));
   }
   const bool compare_obs = dataset.final_observation && dataset.meta.obs_dim == spec.obs_dim &&
                            static_cast<std::int64_t>(ep.observations.size()) == (n + 1) * spec.obs_dim;
@@ -164,12 +165,17 @@ core::Expected<ReplayReport> replay_episode(const envs::Env& env, const envs::re
   };
   for (std::int64_t t = 0; t < n; ++t) {
     env.step(d, row(ep.actions, t, spec.act_dim));
-    const double s = std::max(dev(std::span<const double>(d.qpos).first(static_cast<std::size_t>(spec.nq)), row(qpos->values, t + 1, spec.nq)),
-                              dev(std::span<const double>(d.qvel).first(static_cast<std::size_t>(spec.nv)), row(qvel->values, t + 1, spec.nv)));
+    const double s = std::max(dev(std::span<const double>(d.qpos).first(static_cast<std::size_t>(spec.nq)),
+                                  row(qpos->values, t + 1, spec.nq)),
+                              dev(std::span<const double>(d.qvel).first(static_cast<std::size_t>(spec.nv)),
+                                  row(qvel->values, t + 1, spec.nv)));
     if (s > 0 && report.first_deviating_step < 0) report.first_deviating_step = t;
     report.max_state_deviation = std::max(report.max_state_deviation, s);
-    if (compare_obs) report.max_obs_deviation = std::max(report.max_obs_deviation, dev(env.obs(d, 0), row(ep.observations, t + 1, spec.obs_dim)));
-    report.max_reward_deviation = std::max(report.max_reward_deviation, std::abs(d.reward[0] - ep.rewards[static_cast<std::size_t>(t)]));
+    if (compare_obs)
+      report.max_obs_deviation =
+          std::max(report.max_obs_deviation, dev(env.obs(d, 0), row(ep.observations, t + 1, spec.obs_dim)));
+    report.max_reward_deviation =
+        std::max(report.max_reward_deviation, std::abs(d.reward[0] - ep.rewards[static_cast<std::size_t>(t)]));
   }
   return report;
 }

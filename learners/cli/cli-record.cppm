@@ -12,9 +12,9 @@ export namespace mimic::learners::cli {
 
 /// A collection run: what acts, how many episodes, which seed.
 struct CollectOptions {
-  int episodes = 1;           // episodes to record
-  std::uint64_t seed = 0;     // episode 0 starts with reset(seed); later episodes continue its stream
-  std::string algorithm;      // Minari algorithm_name, e.g. "expert:analytic" or "uniform-random"
+  int episodes = 1;        // episodes to record
+  std::uint64_t seed = 0;  // episode 0 starts with reset(seed); later episodes continue its stream
+  std::string algorithm;   // Minari algorithm_name, e.g. "expert:analytic" or "uniform-random"
 };
 
 /// Records `options.episodes` episodes of `env` (one env, no auto-reset) acting with `expert`, or
@@ -30,9 +30,9 @@ data::Dataset collect_dataset(const envs::Env& env, envs::Expert* expert, const 
 /// What re-simulating one recorded episode found.
 struct ReplayReport {
   std::int64_t steps = 0;
-  double max_state_deviation = 0.0;   // max |qpos - recorded|, |qvel - recorded| over every step
-  double max_obs_deviation = 0.0;     // max |obs - recorded observation| (flat observation layouts)
-  double max_reward_deviation = 0.0;  // max |reward - recorded reward|
+  double max_state_deviation = 0.0;        // max |qpos - recorded|, |qvel - recorded| over every step
+  double max_obs_deviation = 0.0;          // max |obs - recorded observation| (flat observation layouts)
+  double max_reward_deviation = 0.0;       // max |reward - recorded reward|
   std::int64_t first_deviating_step = -1;  // first step whose state differs at all, -1 when none
 };
 

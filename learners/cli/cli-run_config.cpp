@@ -21,7 +21,8 @@ core::Expected<Config> build_run_config(const RunPlan& plan, const RunConfigFlag
   if (auto ok = config.set("seed", std::to_string(f.seed)); !ok) return ok.error();
   if (f.expert_episodes >= 0) {
     if (!config.has("expert_episodes")) {
-      return core::make_error(core::ErrorCode::invalid_argument, "--expert-episodes does not apply to algo " + plan.algo);
+      return core::make_error(core::ErrorCode::invalid_argument,
+                              "--expert-episodes does not apply to algo " + plan.algo);
     }
     if (auto ok = config.set("expert_episodes", std::to_string(f.expert_episodes)); !ok) return ok.error();
   }
@@ -43,8 +44,8 @@ pol::PolicySpec policy_spec_from_config(const Config& c, pol::PolicyKind kind, c
   s.gaussian.std_eps = static_cast<float>(c.real("std_eps"));
   s.bins = static_cast<int>(c.integer("bins"));
   s.condition = c.text("ar_condition") == "raw" ? pol::ArCondition::raw : pol::ArCondition::centres;
-  s.mse_reduction = c.text("mse_reduction") == "mean_all" ? pol::MseReduction::mean_all
-                                                           : pol::MseReduction::sum_dims_mean_batch;
+  s.mse_reduction =
+      c.text("mse_reduction") == "mean_all" ? pol::MseReduction::mean_all : pol::MseReduction::sum_dims_mean_batch;
   if (demos && demos->size() > 0) {
     if (c.boolean("normalize_obs")) s.obs_norm = pol::fit_normalizer(demos->obs, demos->obs_dim);
     if (c.boolean("normalize_actions") && kind != pol::PolicyKind::autoregressive)

@@ -35,25 +35,31 @@ core::Expected<void> RunFolder::save(const std::string& name, const policies::Po
   return policies::save_policy(path(name), policy, meta);
 }
 
-core::Expected<RunFolder> open_run_folder(const std::string& dir, const RunPlan& plan, const Config& c, int episode_length,
-                                          std::uint64_t seed) {
+core::Expected<RunFolder> open_run_folder(const std::string& dir, const RunPlan& plan, const Config& c,
+                                          int episode_length, std::uint64_t seed) {
   RunFolder run;
   run.dir = dir;
   std::error_code ec;
   std::filesystem::create_directories(run.dir, ec);
-  if (ec) return core::make_error(core::ErrorCode::io, "cannot create run folder: " + ec.message()).with_context(run.dir);
-  run.meta = {{"env", plan.env}, {"algo", plan.algo}, {"episode_length", std::to_string(episode_length)},
+  if (ec)
+    return core::make_error(core::ErrorCode::io, "cannot create run folder: " + ec.message()).with_context(run.dir);
+  run.meta = {{"env", plan.env},
+              {"algo", plan.algo},
+              {"episode_length", std::to_string(episode_length)},
               {"eval_deterministic", c.boolean("eval_deterministic") ? "true" : "false"},
-              {"eval_success", c.text("eval_success")}, {"eval_episodes", std::to_string(c.integer("eval_episodes"))},
-              {"seed", std::to_string(seed)}, {"course", plan.course}};
+              {"eval_success", c.text("eval_success")},
+              {"eval_episodes", std::to_string(c.integer("eval_episodes"))},
+              {"seed", std::to_string(seed)},
+              {"course", plan.course}};
   return run;
 }
 
-core::Expected<void> write_run_config(const RunFolder& run, const RunPlan& plan, const policies::PolicySpec& architecture,
-                                      const Config& c) {
+core::Expected<void> write_run_config(const RunFolder& run, const RunPlan& plan,
+                                      const policies::PolicySpec& architecture, const Config& c) {
   const std::string json = "{\n  \"env\": \"" + plan.env + "\",\n  \"algo\": \"" + plan.algo + "\",\n  \"policy\": \"" +
-                           plan.policy + "\",\n  \"course\": \"" + plan.course + "\",\n  \"architecture\": " +
-                           policies::spec_to_json(architecture) + ",\n  \"config\": " + c.to_json() + "\n}\n";
+                           plan.policy + "\",\n  \"course\": \"" + plan.course +
+                           "\",\n  \"architecture\": " + policies::spec_to_json(architecture) +
+                           ",\n  \"config\": " + c.to_json() + "\n}\n";
   return write_text_atomic(run.path("config.json"), json);
 }
 

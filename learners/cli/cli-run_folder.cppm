@@ -33,8 +33,8 @@ core::Expected<RunFolder> open_run_folder(const std::string& dir, const RunPlan&
                                           int episode_length, std::uint64_t seed);
 
 /// Writes config.json: env, algo, policy, course, the policy's architecture and every config key.
-core::Expected<void> write_run_config(const RunFolder& run, const RunPlan& plan, const policies::PolicySpec& architecture,
-                                      const Config& config);
+core::Expected<void> write_run_config(const RunFolder& run, const RunPlan& plan,
+                                      const policies::PolicySpec& architecture, const Config& config);
 
 /// Records the final evaluation: its metrics.csv row (at `step`, epoch -1, no loss), metrics.csv
 /// and eval.json.

@@ -86,8 +86,8 @@ std::string ServeSession::handle(std::string_view line) {
   if (cmd == "reset") {
     const auto seed_it = request.find("seed");
     if (seed_it != request.end() && !seed_it->is_null()) {
-      const bool negative = seed_it->is_number_integer() && !seed_it->is_number_unsigned() &&
-                            seed_it->get<std::int64_t>() < 0;
+      const bool negative =
+          seed_it->is_number_integer() && !seed_it->is_number_unsigned() && seed_it->get<std::int64_t>() < 0;
       if (!seed_it->is_number_integer() || negative) return error_reply("\"seed\" must be a non-negative integer");
       const auto seed = seed_it->get<std::uint64_t>();
       env.reset(data_, seed);
@@ -129,7 +129,8 @@ std::string ServeSession::handle(std::string_view line) {
         .field_array("qpos", std::span<const double>(data_.qpos).first(nq))
         .field_array("qvel", std::span<const double>(data_.qvel).first(nv));
     if (target_.goal_offset >= 0) {
-      reply.field_array("goal", std::span<const double>(data_.aux).subspan(static_cast<std::size_t>(target_.goal_offset), 2));
+      reply.field_array("goal",
+                        std::span<const double>(data_.aux).subspan(static_cast<std::size_t>(target_.goal_offset), 2));
     }
     return reply.str();
   }

@@ -22,7 +22,7 @@ struct ServeTarget {
   // through the Expert interface (prepare on seeded resets, begin_episode on every reset and
   // set_state, so a stateful policy starts each episode afresh). May be null.
   std::unique_ptr<envs::Expert> policy;
-  std::string policy_name;               // shown in "spec" ("" without a policy)
+  std::string policy_name;  // shown in "spec" ("" without a policy)
 };
 
 /// The JSON-lines step protocol (README "mimic serve"): one request object per line, exactly

@@ -24,7 +24,7 @@ struct EnvSetup {
   std::unique_ptr<envs::Env> env;
   std::unique_ptr<envs::Expert> expert;  // null unless requested and available
   envs::registry::EnvInfo info;
-  std::string no_expert_reason;          // set when expert is null
+  std::string no_expert_reason;  // set when expert is null
 };
 
 /// Builds the env named by `flags`; with `need_expert` (or when an expert mode or noise is given)

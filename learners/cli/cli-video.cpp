@@ -34,9 +34,12 @@ struct Film {
 };
 
 core::Expected<void> frame(Film& film, const envs::EnvData& data, int k) {
-  render::Overlay overlay{.episode = k, .step = film.episode.length, .episode_return = film.episode.episode_return,
+  render::Overlay overlay{.episode = k,
+                          .step = film.episode.length,
+                          .episode_return = film.episode.episode_return,
                           .success = data.success[static_cast<std::size_t>(k)] != 0};
-  if (auto w = film.sink->write(film.renderer->draw(data, k, overlay)); !w) return w.error().with_context(film.episode.path);
+  if (auto w = film.sink->write(film.renderer->draw(data, k, overlay)); !w)
+    return w.error().with_context(film.episode.path);
   ++film.episode.frames;
   return {};
 }
@@ -50,7 +53,8 @@ core::Expected<void> close(Film& film) {
 }  // namespace
 
 core::Expected<void> check_video_support(const envs::registry::EnvInfo& info, const envs::EnvSpec& spec) {
-  if (!render::have_ffmpeg()) return core::make_error(core::ErrorCode::unsupported, "--video needs the ffmpeg binary on PATH");
+  if (!render::have_ffmpeg())
+    return core::make_error(core::ErrorCode::unsupported, "--video needs the ffmpeg binary on PATH");
   if (auto r = render::Renderer::create(info, spec, 64, 64); !r) return r.error().with_context("--video");
   return {};
 }
@@ -60,7 +64,8 @@ core::Expected<std::vector<VideoEpisode>> record_eval_videos(const envs::Env& en
   const auto& spec = env.spec();
   const int n = o.episodes;
   const int filmed = std::min(o.record, n);
-  core::check(n > 0 && filmed >= 0 && o.episode_length > 0, "record_eval_videos: need episodes > 0 and episode_length > 0");
+  core::check(n > 0 && filmed >= 0 && o.episode_length > 0,
+              "record_eval_videos: need episodes > 0 and episode_length > 0");
   if (filmed == 0) return std::vector<VideoEpisode>{};
   if (auto ok = check_video_support(info, spec); !ok) return ok.error();
   const int fps = o.fps > 0 ? o.fps : spec.render_fps > 0 ? spec.render_fps : 30;
@@ -120,8 +125,10 @@ core::Expected<std::vector<VideoEpisode>> record_eval_videos(const envs::Env& en
           if (auto ok = close(f); !ok) return ok.error();
         }
       }
-      if (done) running[i] = 0;
-      else still.push_back(k);
+      if (done)
+        running[i] = 0;
+      else
+        still.push_back(k);
     }
     active.swap(still);
   }
@@ -147,11 +154,18 @@ core::Expected<void> check_video_env(const std::string& env_name) {
 }
 
 #ifdef MIMIC_CLI_HAVE_TRAINING
-core::Expected<void> film_evaluation(const envs::Env& env, const envs::registry::EnvInfo& info, policies::Policy& policy,
-                                     const learners::EvalProtocol& protocol, int record, const std::string& dir) {
-  const VideoOptions vo{.episodes = protocol.episodes, .record = record, .episode_length = protocol.episode_length,
-                        .env_seed = protocol.env_seed, .policy_seed = protocol.policy_seed,
-                        .deterministic = protocol.deterministic, .size = 480, .fps = 0, .dir = dir};
+core::Expected<void> film_evaluation(const envs::Env& env, const envs::registry::EnvInfo& info,
+                                     policies::Policy& policy, const learners::EvalProtocol& protocol, int record,
+                                     const std::string& dir) {
+  const VideoOptions vo{.episodes = protocol.episodes,
+                        .record = record,
+                        .episode_length = protocol.episode_length,
+                        .env_seed = protocol.env_seed,
+                        .policy_seed = protocol.policy_seed,
+                        .deterministic = protocol.deterministic,
+                        .size = 480,
+                        .fps = 0,
+                        .dir = dir};
   auto films = record_eval_videos(env, info, policy, vo);
   if (!films) return films.error();
   for (std::size_t k = 0; k < films->size(); ++k) {

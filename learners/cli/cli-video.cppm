@@ -8,31 +8,31 @@ import mimic.envs.api;
 import mimic.envs.registry;
 import mimic.policies;
 #ifdef MIMIC_CLI_HAVE_TRAINING
-import mimic.learners.common;  // film_evaluation's EvalProtocol and its python_repr lines
+import mimic.learners.common; // film_evaluation's EvalProtocol and its python_repr lines
 #endif
 
 export namespace mimic::learners::cli {
 
 /// `--video [N]`: which evaluation episodes are filmed and where (runs/NAME/videos/).
 struct VideoOptions {
-  int episodes = 0;              // episodes of the evaluation batch (the protocol's count)
-  int record = 3;                // the first `record` of them are filmed (≤ episodes)
-  int episode_length = 0;        // the protocol's step cap
-  std::uint64_t env_seed = 0;    // the protocol's streams: the filmed episodes are the evaluation's own
+  int episodes = 0;            // episodes of the evaluation batch (the protocol's count)
+  int record = 3;              // the first `record` of them are filmed (≤ episodes)
+  int episode_length = 0;      // the protocol's step cap
+  std::uint64_t env_seed = 0;  // the protocol's streams: the filmed episodes are the evaluation's own
   std::uint64_t policy_seed = 0;
   bool deterministic = false;
-  int size = 480;                // frame width and height (even)
-  int fps = 0;                   // 0 = the env's render_fps
-  std::string dir;               // output folder, created when missing
+  int size = 480;   // frame width and height (even)
+  int fps = 0;      // 0 = the env's render_fps
+  std::string dir;  // output folder, created when missing
 };
 
 /// One filmed episode.
 struct VideoEpisode {
-  std::string path;              // dir/eval_000.mp4, ...
-  int frames = 0;                // one for the reset and one per step
-  int length = 0;                // steps
+  std::string path;  // dir/eval_000.mp4, ...
+  int frames = 0;    // one for the reset and one per step
+  int length = 0;    // steps
   double episode_return = 0.0;
-  bool success = false;          // the env's success flag at the last step
+  bool success = false;  // the env's success flag at the last step
 };
 
 /// Whether --video can work for this env here (ffmpeg on PATH, a renderer for the env's family);
@@ -56,8 +56,9 @@ core::Expected<void> check_video_env(const std::string& env);
 /// `--video N` of a training run: films the first `record` episodes of the evaluation `protocol`
 /// (its episodes, step cap, streams and act mode; 480 x 480 at the env's rate) into `dir`, and prints
 /// one "video: PATH (test k, success S, reward R, F frames)" line per film on stderr.
-core::Expected<void> film_evaluation(const envs::Env& env, const envs::registry::EnvInfo& info, policies::Policy& policy,
-                                     const learners::EvalProtocol& protocol, int record, const std::string& dir);
+core::Expected<void> film_evaluation(const envs::Env& env, const envs::registry::EnvInfo& info,
+                                     policies::Policy& policy, const learners::EvalProtocol& protocol, int record,
+                                     const std::string& dir);
 #endif
 
 }  // namespace mimic::learners::cli

@@ -15,19 +15,22 @@ namespace cli = mimic::learners::cli;
 namespace data = mimic::data;
 
 int run(int argc, char** argv) {
-  CLI::App app{"Record demonstrations as a Minari (>= 0.5 main-data layout) HDF5 file: root groups episode_0 ... "
-               "with observations (N+1 rows), actions, rewards, terminations, truncations and infos "
-               "(success, qpos, qvel, goal), metadata as root attributes.",
-               "mimic collect"};
+  CLI::App app{
+      "Record demonstrations as a Minari (>= 0.5 main-data layout) HDF5 file: root groups episode_0 ... "
+      "with observations (N+1 rows), actions, rewards, terminations, truncations and infos "
+      "(success, qpos, qvel, goal), metadata as root attributes.",
+      "mimic collect"};
   cli::EnvFlags flags;
   int episodes = 0;
   std::uint64_t seed = 0;
   std::string out, minari_dir;
   mimic_cli::add_env_flags(app, flags, mimic_cli::ExpertFlags::flag_and_options);
   app.add_option("--episodes", episodes, "number of episodes to record")->required()->check(CLI::PositiveNumber);
-  app.add_option("--seed", seed, "seed of the first reset (later episodes continue its stream), the expert and its noise (default 0)");
+  app.add_option("--seed", seed,
+                 "seed of the first reset (later episodes continue its stream), the expert and its noise (default 0)");
   app.add_option("--out", out, "output HDF5 file (written atomically)")->required();
-  app.add_option("--minari-dir", minari_dir, "also write D/data/main_data.hdf5 and D/data/metadata.json, which Minari's own loader opens");
+  app.add_option("--minari-dir", minari_dir,
+                 "also write D/data/main_data.hdf5 and D/data/metadata.json, which Minari's own loader opens");
   if (auto code = mimic_cli::parse_args(app, argc, argv)) return *code;
 
   auto setup = cli::build_env(flags, flags.expert);
@@ -41,7 +44,8 @@ int run(int argc, char** argv) {
   } else {
     options.algorithm = "uniform-random";
   }
-  data::Dataset ds = cli::collect_dataset(*setup->env, flags.expert ? setup->expert.get() : nullptr, setup->info, options);
+  data::Dataset ds =
+      cli::collect_dataset(*setup->env, flags.expert ? setup->expert.get() : nullptr, setup->info, options);
   ds.meta.extra["expert_noise_sigma"] = cli::json_number(flags.noise);
   // Both outputs are staged and only then committed, so an error leaves neither half-written.
   auto file = cli::AtomicOutput::create(out, false);

@@ -14,8 +14,10 @@ namespace cli = mimic::learners::cli;
 namespace reg = mimic::envs::registry;
 
 int run(int argc, char** argv) {
-  CLI::App app{"List the environments this build provides: sizes, episode cap, frame rate, expert modes and the --env-param options each accepts.",
-               "mimic envs"};
+  CLI::App app{
+      "List the environments this build provides: sizes, episode cap, frame rate, expert modes and the --env-param "
+      "options each accepts.",
+      "mimic envs"};
   bool names_only = false;
   app.add_flag("--names", names_only, "print only the names, one per line");
   if (auto code = mimic_cli::parse_args(app, argc, argv)) return *code;
@@ -29,8 +31,8 @@ int run(int argc, char** argv) {
     if (!env) return cli::report(env.error());
     if (!info) return cli::report(info.error());
     const mimic::envs::EnvSpec& s = (*env)->spec();
-    std::printf("%s: obs_dim %d, act_dim %d, max_steps %d, %d fps\n  %s\n  expert modes: %s\n  env params: %s\n", name.c_str(),
-                s.obs_dim, s.act_dim, s.max_steps, s.render_fps, info->summary.c_str(),
+    std::printf("%s: obs_dim %d, act_dim %d, max_steps %d, %d fps\n  %s\n  expert modes: %s\n  env params: %s\n",
+                name.c_str(), s.obs_dim, s.act_dim, s.max_steps, s.render_fps, info->summary.c_str(),
                 info->expert_modes.empty() ? "(none)" : cli::join(info->expert_modes).c_str(),
                 info->params.empty() ? "(none)" : cli::join(info->params).c_str());
   }

@@ -67,19 +67,21 @@ int run(int argc, char** argv) {
                                         "unknown --format '" + format + "'; valid: npz, safetensors"));
   }
   if (weights != "ema" && weights != "raw") {
-    return cli::report(core::make_error(core::ErrorCode::invalid_argument,
-                                        "unknown --weights '" + weights + "'; valid: ema, raw"));
+    return cli::report(
+        core::make_error(core::ErrorCode::invalid_argument, "unknown --weights '" + weights + "'; valid: ema, raw"));
   }
   auto ckpt = ck::read_checkpoint(path);
   if (!ckpt) return cli::report(ckpt.error());
   if (ckpt->parameters.empty()) {
-    return cli::report(core::make_error(core::ErrorCode::invalid_argument, "checkpoint " + path + ": holds no parameters"));
+    return cli::report(
+        core::make_error(core::ErrorCode::invalid_argument, "checkpoint " + path + ": holds no parameters"));
   }
   std::vector<ck::NamedTensor> tensors = select_weights(ckpt->parameters, weights == "raw");
   if (tensors.empty()) {
-    return cli::report(core::make_error(core::ErrorCode::invalid_argument,
-                                        "checkpoint " + path + ": has no raw (pre-EMA) weights; --weights raw needs a "
-                                        "diffusion checkpoint saved with them"));
+    return cli::report(
+        core::make_error(core::ErrorCode::invalid_argument, "checkpoint " + path +
+                                                                ": has no raw (pre-EMA) weights; --weights raw needs a "
+                                                                "diffusion checkpoint saved with them"));
   }
   if (with_stats) {
     for (const auto& t : ckpt->normalization) tensors.push_back(t);
@@ -108,7 +110,7 @@ int run(int argc, char** argv) {
   return 0;
 }
 
-[[maybe_unused]] const bool kAdded =
-    cli::add_command({"export", "write a checkpoint's weights as .npz / .safetensors under PyTorch state_dict names", &run});
+[[maybe_unused]] const bool kAdded = cli::add_command(
+    {"export", "write a checkpoint's weights as .npz / .safetensors under PyTorch state_dict names", &run});
 
 }  // namespace

@@ -25,9 +25,10 @@ namespace core = mimic::core;
 namespace pol = mimic::policies;
 
 int run(int argc, char** argv) {
-  CLI::App app{"Render episodes top-down (cairo) at the env's frame rate: an .mp4 (H.264, yuv420p) or .gif via the "
-               "ffmpeg binary, or PNG frames into a directory. One frame for each reset and each step.",
-               "mimic render"};
+  CLI::App app{
+      "Render episodes top-down (cairo) at the env's frame rate: an .mp4 (H.264, yuv420p) or .gif via the "
+      "ffmpeg binary, or PNG frames into a directory. One frame for each reset and each step.",
+      "mimic render"};
   cli::EnvFlags flags;
   int episodes = 1, size = 480, fps = 0;
   std::uint64_t seed = 0;
@@ -41,19 +42,24 @@ int run(int argc, char** argv) {
   app.add_flag("--deterministic", deterministic, "with --checkpoint: the mean / most likely action");
   app.add_flag("--stochastic", stochastic, "with --checkpoint: sample actions (default: the run's evaluation mode)");
   app.add_option("--episodes", episodes, "number of episodes (default 1)")->check(CLI::PositiveNumber);
-  app.add_option("--seed", seed, "seed of the first reset (later episodes continue its stream), the expert and the random actions (default 0)");
+  app.add_option(
+      "--seed", seed,
+      "seed of the first reset (later episodes continue its stream), the expert and the random actions (default 0)");
   app.add_option("--out", out, "output: FILE.mp4, FILE.gif, or DIR/ for frame_000000.png, ...")->required();
   app.add_option("--size", size, "frame width and height in pixels, even, >= 480 recommended (default 480)");
   app.add_option("--fps", fps, "frames per second (default 0 = the env's render_fps)");
   mimic::learners::diffusion::EvalSampling sampling;
-  app.add_option("--sampler", sampling.sampler, "diffusion checkpoints: ddpm | ddim (default: the run's evaluation sampler)");
+  app.add_option("--sampler", sampling.sampler,
+                 "diffusion checkpoints: ddpm | ddim (default: the run's evaluation sampler)");
   app.add_option("--sampling-steps", sampling.steps, "diffusion checkpoints: DDIM steps (default: the run's, else 10)");
   app.add_flag("--bf16", sampling.bf16, "diffusion checkpoints: denoise with bfloat16 weights");
   if (auto code = mimic_cli::parse_args(app, argc, argv)) return *code;
 
   auto format = render::format_for_path(out);
   if (!format) return cli::report(format.error());
-  const auto bad = [](const std::string& what) { return cli::report(core::make_error(core::ErrorCode::invalid_argument, what)); };
+  const auto bad = [](const std::string& what) {
+    return cli::report(core::make_error(core::ErrorCode::invalid_argument, what));
+  };
   if (flags.expert && !checkpoint.empty()) return bad("--expert and --checkpoint exclude each other");
   if (deterministic && stochastic) return bad("--deterministic and --stochastic exclude each other");
   std::unique_ptr<envs::Expert> policy_actor;
@@ -69,7 +75,8 @@ int run(int argc, char** argv) {
       if (!length.empty()) flags.max_steps = std::atoi(length.c_str());
     }
     const bool det = deterministic || (!stochastic && cli::checkpoint_meta(*ckpt, "eval_deterministic") == "true");
-    policy_actor = std::make_unique<cli::PolicyActor>(std::move(*policy), det ? pol::ActMode::deterministic : pol::ActMode::sample);
+    policy_actor = std::make_unique<cli::PolicyActor>(std::move(*policy),
+                                                      det ? pol::ActMode::deterministic : pol::ActMode::sample);
   } else if (deterministic || stochastic || sampling.given()) {
     return bad("--deterministic, --stochastic, --sampler, --sampling-steps and --bf16 need --checkpoint");
   }
@@ -80,10 +87,12 @@ int run(int argc, char** argv) {
     // The policy must fit the env it is rendered in (sizes are always called obs_dim / act_dim).
     const pol::PolicySpec& ps = static_cast<cli::PolicyActor*>(policy_actor.get())->spec();
     const envs::EnvSpec& es = setup->env->spec();
-    for (const auto& [what, have, want] : {std::tuple{"obs_dim", ps.obs_dim, es.obs_dim}, std::tuple{"act_dim", ps.act_dim, es.act_dim}}) {
+    for (const auto& [what, have, want] :
+         {std::tuple{"obs_dim", ps.obs_dim, es.obs_dim}, std::tuple{"act_dim", ps.act_dim, es.act_dim}}) {
       if (have != want) {
         return cli::report(core::make_error(core::ErrorCode::mismatch, std::string(what) + " " + std::to_string(have) +
-                                                                           " != env " + what + " " + std::to_string(want))
+                                                                           " != env " + what + " " +
+                                                                           std::to_string(want))
                                .with_context("checkpoint " + checkpoint));
       }
     }

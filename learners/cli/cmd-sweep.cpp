@@ -42,7 +42,8 @@ core::Expected<sw::Param> parse_param(const std::string& text) {
   std::set<std::string> seen;
   while (std::getline(ss, v, ',')) {
     if (v.empty()) return make_error(ErrorCode::invalid_argument, "--param '" + text + "': empty value");
-    if (!seen.insert(v).second) return make_error(ErrorCode::invalid_argument, "--param '" + text + "': value '" + v + "' twice");
+    if (!seen.insert(v).second)
+      return make_error(ErrorCode::invalid_argument, "--param '" + text + "': value '" + v + "' twice");
     p.values.push_back(v);
   }
   if (p.key == "seed") return make_error(ErrorCode::invalid_argument, "--param seed=...: use --seeds to sweep seeds");
@@ -55,7 +56,9 @@ core::Expected<std::vector<std::int64_t>> parse_seeds(const std::string& text) {
   std::set<std::int64_t> seen;
   std::stringstream ss(text);
   std::string part;
-  auto bad = [&] { return make_error(ErrorCode::invalid_argument, "--seeds '" + text + "': expected e.g. 0-4 or 0,1,5"); };
+  auto bad = [&] {
+    return make_error(ErrorCode::invalid_argument, "--seeds '" + text + "': expected e.g. 0-4 or 0,1,5");
+  };
   while (std::getline(ss, part, ',')) {
     std::int64_t a = 0, b = 0;
     std::size_t used = 0;
@@ -85,7 +88,8 @@ core::Expected<std::vector<std::int64_t>> parse_seeds(const std::string& text) {
 
 std::string safe_dir_part(const std::string& s) {
   std::string o;
-  for (char c : s) o += (std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '-' || c == '_' || c == '+') ? c : '_';
+  for (char c : s)
+    o += (std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '-' || c == '_' || c == '+') ? c : '_';
   return o;
 }
 
@@ -97,16 +101,18 @@ std::string read_all(const std::string& path) {
 }
 
 int run(int argc, char** argv) {
-  CLI::App app{"Run a grid of mimic train cells (parameter values x seeds) in parallel processes; writes a CSV and a "
-               "plot of success rate (mean, 95 % interval) against the parameter.",
-               "mimic sweep"};
+  CLI::App app{
+      "Run a grid of mimic train cells (parameter values x seeds) in parallel processes; writes a CSV and a "
+      "plot of success rate (mean, 95 % interval) against the parameter.",
+      "mimic sweep"};
   std::string env, algo, policy, preset, dataset, caption, out, seeds_text = "0-4";
   std::vector<std::string> param_texts, configs, sets, env_params;
   int jobs = 0, expert_episodes = -1;
   app.add_option("--env", env, "environment name (`mimic envs` lists them)")->required();
   app.add_option("--algo", algo, "bc | dagger | reinforce")->required();
   app.add_option("--policy", policy, "mlp | gaussian | autoregressive")->required();
-  app.add_option("--param", param_texts, "swept config key and its values, key=v1,v2,... (repeatable: full grid)")->required();
+  app.add_option("--param", param_texts, "swept config key and its values, key=v1,v2,... (repeatable: full grid)")
+      ->required();
   app.add_option("--seeds", seeds_text, "seeds of every setting: 0-4 (default), 0,1,5, ...");
   app.add_option("--caption", caption, "caption under the plot");
   app.add_option("--jobs", jobs, "parallel processes (default: the CPUs this process may use)");
@@ -125,7 +131,8 @@ int run(int argc, char** argv) {
     auto p = parse_param(t);
     if (!p) return cli::report(p.error());
     for (const auto& q : params) {
-      if (q.key == p->key) return cli::report(make_error(ErrorCode::invalid_argument, "--param " + p->key + " given twice"));
+      if (q.key == p->key)
+        return cli::report(make_error(ErrorCode::invalid_argument, "--param " + p->key + " given twice"));
     }
     params.push_back(std::move(*p));
   }
@@ -172,7 +179,8 @@ int run(int argc, char** argv) {
       for (const auto& f : configs) c.argv.insert(c.argv.end(), {"--config", f});
       for (const auto& e : env_params) c.argv.insert(c.argv.end(), {"--env-param", e});
       for (const auto& st : sets) c.argv.insert(c.argv.end(), {"--set", st});
-      for (std::size_t i = 0; i < params.size(); ++i) c.argv.insert(c.argv.end(), {"--set", params[i].key + "=" + values[i]});
+      for (std::size_t i = 0; i < params.size(); ++i)
+        c.argv.insert(c.argv.end(), {"--set", params[i].key + "=" + values[i]});
       c.argv.insert(c.argv.end(), {"--seed", std::to_string(s), "--out", c.dir});
       cells.push_back(std::move(c));
     }
@@ -191,7 +199,8 @@ int run(int argc, char** argv) {
     std::string cmd;
     for (std::size_t a = 1; a < c.argv.size(); ++a) cmd += (a > 1 ? "\n" : "") + c.argv[a];
     cmd += "\n";
-    if (std::filesystem::exists(c.dir + "/eval.json") && read_all(c.dir + "/command.txt") == cmd && sw::read_cell_result(c)) {
+    if (std::filesystem::exists(c.dir + "/eval.json") && read_all(c.dir + "/command.txt") == cmd &&
+        sw::read_cell_result(c)) {
       c.reused = true;
       c.status = 0;
       ++reused;
@@ -199,9 +208,10 @@ int run(int argc, char** argv) {
   }
   std::error_code ec;
   std::filesystem::create_directories(out, ec);
-  if (ec) return cli::report(make_error(ErrorCode::io, "cannot create sweep folder: " + ec.message()).with_context(out));
-  std::fprintf(stderr, "sweep: %zu cells (%zu settings x %zu seeds), %d reused, %d parallel jobs, into %s\n", cells.size(),
-               cells.size() / seeds->size(), seeds->size(), reused, jobs, out.c_str());
+  if (ec)
+    return cli::report(make_error(ErrorCode::io, "cannot create sweep folder: " + ec.message()).with_context(out));
+  std::fprintf(stderr, "sweep: %zu cells (%zu settings x %zu seeds), %d reused, %d parallel jobs, into %s\n",
+               cells.size(), cells.size() / seeds->size(), seeds->size(), reused, jobs, out.c_str());
   const bool started = sw::run_cells(cells, jobs, params);
   // Each cell is a full run folder; draw its loss/success PNGs unless its run already did.
   for (const auto& c : cells) {
@@ -214,7 +224,8 @@ int run(int argc, char** argv) {
 
   std::string title = "success rate vs " + params[0].key + ": " + env + " · " + algo + " · " + policy;
   if (caption.empty()) {
-    caption = "Each point: mean success rate over seeds " + seeds_text + " (final evaluation of each run); bars: 95 % "
+    caption = "Each point: mean success rate over seeds " + seeds_text +
+              " (final evaluation of each run); bars: 95 % "
               "interval (Student t over seeds; Wilson over episodes for a single seed).";
   }
   const int status = sw::write_report(out, params, cells, caption, title);

@@ -14,7 +14,7 @@ import mimic.core;
 import mimic.envs.registry;
 import mimic.learners.common;
 import mimic.learners.cli;
-import mimic.learners.diffusion;  // --algo diffusion / --train diffusion (diffusion engineer)
+import mimic.learners.diffusion; // --algo diffusion / --train diffusion (diffusion engineer)
 
 namespace {
 namespace cli = mimic::learners::cli;
@@ -68,7 +68,8 @@ int run(Command which, int argc, char** argv) {
     return 2;
   }
   if ((alias ? f.train : f.algo) == "diffusion") {
-    if (f.help_config) return std::printf("config keys of algo diffusion:\n%s", diffusion::diffusion_config_keys().c_str()), 0;
+    if (f.help_config)
+      return std::printf("config keys of algo diffusion:\n%s", diffusion::diffusion_config_keys().c_str()), 0;
     d.env = f.env;
     d.expert_episodes = f.expert_episodes;
     d.seed = static_cast<std::uint64_t>(f.seed);
@@ -84,10 +85,11 @@ int run(Command which, int argc, char** argv) {
   return alias ? mimic_cli::run_main_command(f) : mimic_cli::run_train_command(f);
 }
 
-[[maybe_unused]] const bool kAddedTrain = cli::add_command(
-    {"train", "train a policy: bc | dagger | reinforce on any env", [](int argc, char** argv) { return run(Command::train, argc, argv); }});
-[[maybe_unused]] const bool kAddedMain = cli::add_command(
-    {"main", "the course handouts' commands (reacher/pointmaze BC and DAgger, 571 tasks)",
-     [](int argc, char** argv) { return run(Command::main, argc, argv); }});
+[[maybe_unused]] const bool kAddedTrain =
+    cli::add_command({"train", "train a policy: bc | dagger | reinforce on any env",
+                      [](int argc, char** argv) { return run(Command::train, argc, argv); }});
+[[maybe_unused]] const bool kAddedMain =
+    cli::add_command({"main", "the course handouts' commands (reacher/pointmaze BC and DAgger, 571 tasks)",
+                      [](int argc, char** argv) { return run(Command::main, argc, argv); }});
 
 }  // namespace

@@ -34,8 +34,8 @@ inline std::optional<int> parse_args(CLI::App& app, int argc, char** argv) {
 
 // Which expert flags a command takes.
 enum class ExpertFlags {
-  none,         // replay: the env only
-  options,      // serve: --expert-mode, --noise (the expert answers {"cmd":"expert"})
+  none,              // replay: the env only
+  options,           // serve: --expert-mode, --noise (the expert answers {"cmd":"expert"})
   flag_and_options,  // render, collect: --expert to act with it, plus its options
 };
 
@@ -49,12 +49,14 @@ void add_env_flags(CLI::App& app, Flags& flags, ExpertFlags expert, bool env_req
     app.add_flag("--expert", flags.expert, "act with the env's scripted expert (default: uniform random actions)");
   }
   if (expert != ExpertFlags::none) {
-    app.add_option("--expert-mode", flags.expert_mode, "expert mode (default: the env's first; `mimic envs` lists them)");
+    app.add_option("--expert-mode", flags.expert_mode,
+                   "expert mode (default: the env's first; `mimic envs` lists them)");
     app.add_option("--noise", flags.noise,
                    "std of Gaussian noise added to every expert action component (default 0; README: noise)");
   }
   app.add_option("--max-steps", flags.max_steps, "override the env's episode cap (default 0 = the env's own)");
-  app.add_option("--env-param", flags.env_params, "env-specific option KEY=VALUE, repeatable (`mimic envs` lists them)");
+  app.add_option("--env-param", flags.env_params,
+                 "env-specific option KEY=VALUE, repeatable (`mimic envs` lists them)");
 }
 
 }  // namespace mimic_cli

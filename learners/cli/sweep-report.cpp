@@ -85,10 +85,10 @@ bool numeric(const std::vector<std::string>& values, std::vector<double>& out) {
 
 double t_quantile_975(int df) {
   static constexpr double kT[] = {12.706204736, 4.302652730, 3.182446305, 2.776445105, 2.570581836, 2.446911851,
-                                  2.364624252, 2.306004135, 2.262157163, 2.228138852, 2.200985160, 2.178812830,
-                                  2.160368656, 2.144786688, 2.131449546, 2.119905299, 2.109815578, 2.100922040,
-                                  2.093024054, 2.085963447, 2.079613845, 2.073873068, 2.068657610, 2.063898562,
-                                  2.059538553, 2.055529439, 2.051830516, 2.048407142, 2.045229642, 2.042272456};
+                                  2.364624252,  2.306004135, 2.262157163, 2.228138852, 2.200985160, 2.178812830,
+                                  2.160368656,  2.144786688, 2.131449546, 2.119905299, 2.109815578, 2.100922040,
+                                  2.093024054,  2.085963447, 2.079613845, 2.073873068, 2.068657610, 2.063898562,
+                                  2.059538553,  2.055529439, 2.051830516, 2.048407142, 2.045229642, 2.042272456};
   if (df < 1) return std::nan("");
   if (df <= 30) return kT[df - 1];
   // Beyond the table: the Cornish-Fisher expansion around z, exact to ~1e-4 for df > 30.
@@ -130,8 +130,8 @@ int write_report(const std::string& out, const std::vector<Param>& params, const
     for (const auto& v : c.values) csv += csv_cell(v) + ",";
     csv += std::to_string(c.seed) + "," + (c.ok ? (c.reused ? "reused" : "ok") : "failed") + ",";
     if (c.ok) {
-      csv += num(c.success_rate) + "," + num(c.wilson_low) + "," + num(c.wilson_high) + "," + num(c.avg_reward_success) +
-             "," + num(c.avg_reward_all) + "," + std::to_string(c.episodes);
+      csv += num(c.success_rate) + "," + num(c.wilson_low) + "," + num(c.wilson_high) + "," +
+             num(c.avg_reward_success) + "," + num(c.avg_reward_all) + "," + std::to_string(c.episodes);
     } else {
       csv += ",,,,,";
     }
@@ -221,7 +221,8 @@ int write_report(const std::string& out, const std::vector<Param>& params, const
     max_seeds = std::max(max_seeds, static_cast<int>(g.cells.size()));
   }
   if (means.size() == 1) {
-    means[0].label = "mean over " + std::to_string(max_seeds) + (max_seeds == 1 ? " seed (95 % Wilson)" : " seeds (95 % t interval)");
+    means[0].label = "mean over " + std::to_string(max_seeds) +
+                     (max_seeds == 1 ? " seed (95 % Wilson)" : " seeds (95 % t interval)");
     seeds[0].label = "single seeds";
   }
   for (auto& s : seeds) chart.series.push_back(std::move(s));

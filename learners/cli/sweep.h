@@ -19,13 +19,13 @@ struct Param {
 struct Cell {
   std::vector<std::string> values;  // (params) one value per Param
   std::int64_t seed = 0;
-  std::string dir;                  // its run folder OUT/cells/<key>=<v>…/seed-<s>
-  std::vector<std::string> argv;    // the full child command line (argv[0] = the mimic binary)
+  std::string dir;                // its run folder OUT/cells/<key>=<v>…/seed-<s>
+  std::vector<std::string> argv;  // the full child command line (argv[0] = the mimic binary)
   // Filled in when it has run:
-  bool reused = false;              // an identical earlier run was found and kept
-  int status = -1;                  // exit status (-1: killed by a signal / not started)
+  bool reused = false;  // an identical earlier run was found and kept
+  int status = -1;      // exit status (-1: killed by a signal / not started)
   double seconds = 0.0;
-  bool ok = false;                  // exit 0 and an eval.json was read
+  bool ok = false;  // exit 0 and an eval.json was read
   double success_rate = 0.0;
   double wilson_low = 0.0, wilson_high = 0.0;
   double avg_reward_success = 0.0, avg_reward_all = 0.0;

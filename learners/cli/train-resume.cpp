@@ -30,8 +30,8 @@ int resume_alone(const TrainFlags& f) {
   using mimic::core::ErrorCode;
   const std::string path = f.resume + "/" + R::kFileName;
   if (!std::filesystem::exists(path) && std::filesystem::exists(f.resume + "/eval.json")) {
-    return cli::report(mimic::core::make_error(ErrorCode::invalid_argument,
-                                               "--resume " + f.resume + ": the run has finished (no " + R::kFileName + ")"));
+    return cli::report(mimic::core::make_error(
+        ErrorCode::invalid_argument, "--resume " + f.resume + ": the run has finished (no " + R::kFileName + ")"));
   }
   auto s = R::load(path);
   if (!s) return cli::report(s.error().with_context("--resume " + f.resume));

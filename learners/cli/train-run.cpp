@@ -43,8 +43,16 @@ using core::make_error;
 // Stream ids derived from the run seed; each consumer gets its own, so adding periodic evaluation
 // never changes the training run or the final evaluation.
 enum Stream : std::uint64_t {
-  kInit = 1, kOrder = 2, kDemoEnv = 3, kDemoExpert = 4, kEvalEnv = 5, kEvalPolicy = 6,
-  kPeriodicEnv = 7, kPeriodicPolicy = 8, kLoop = 9, kBaselineInit = 10,
+  kInit = 1,
+  kOrder = 2,
+  kDemoEnv = 3,
+  kDemoExpert = 4,
+  kEvalEnv = 5,
+  kEvalPolicy = 6,
+  kPeriodicEnv = 7,
+  kPeriodicPolicy = 8,
+  kLoop = 9,
+  kBaselineInit = 10,
 };
 std::uint64_t stream(std::uint64_t seed, Stream s) { return core::mix64(seed, s); }
 
@@ -83,7 +91,8 @@ int run_plan(const L::RunPlan& plan, const TrainFlags& f) {
   const envs::Env& env = **env_or;
   const auto& spec = env.spec();
   const int length = c.integer("episode_length") > 0 ? static_cast<int>(c.integer("episode_length")) : spec.max_steps;
-  if (length <= 0) return fail(make_error(ErrorCode::invalid_argument, "env " + plan.env + " has no time limit; set episode_length"));
+  if (length <= 0)
+    return fail(make_error(ErrorCode::invalid_argument, "env " + plan.env + " has no time limit; set episode_length"));
   const std::uint64_t seed = static_cast<std::uint64_t>(c.integer("seed"));
   auto style = cli::parse_progress_style(f.progress, stderr);
   if (!style) return fail(style.error().with_context("--progress"));
@@ -117,7 +126,8 @@ int run_plan(const L::RunPlan& plan, const TrainFlags& f) {
       ro.expert_seed = stream(seed, kDemoExpert);
       ro.fresh_labels = c.text("demo_expert_reset") == "state";
       ro.expert_carry_over = c.boolean("expert_carry_over");
-      if (ro.episodes <= 0) return fail(make_error(ErrorCode::invalid_argument, "expert_episodes must be positive without --dataset"));
+      if (ro.episodes <= 0)
+        return fail(make_error(ErrorCode::invalid_argument, "expert_episodes must be positive without --dataset"));
       const auto paths = L::rollout(env, nullptr, expert.get(), ro);
       for (const auto& p : paths) demos.append(p);
     }
@@ -140,14 +150,17 @@ int run_plan(const L::RunPlan& plan, const TrainFlags& f) {
     auto s = R::load(f.resume + "/" + R::kFileName);
     if (!s) return fail(s.error().with_context("--resume " + f.resume));
     if (s->progress.command != resumable_command(f.command)) {
-      return fail(make_error(ErrorCode::invalid_argument, "--resume " + f.resume + ": this run was started with other flags; "
-                                                          "pass --resume alone to continue it as it was started"));
+      return fail(make_error(ErrorCode::invalid_argument, "--resume " + f.resume +
+                                                              ": this run was started with other flags; "
+                                                              "pass --resume alone to continue it as it was started"));
     }
     snap = std::move(*s);
   }
 
   // All input is valid: from here on the run folder exists.
-  auto run_or = cli::open_run_folder(!f.resume.empty() ? f.resume : f.out.empty() ? "runs/" + plan.run_name : f.out,
+  auto run_or = cli::open_run_folder(!f.resume.empty() ? f.resume
+                                     : f.out.empty()   ? "runs/" + plan.run_name
+                                                       : f.out,
                                      plan, c, length, seed);
   if (!run_or) return fail(run_or.error());
   cli::RunFolder& run = *run_or;
@@ -159,10 +172,15 @@ int run_plan(const L::RunPlan& plan, const TrainFlags& f) {
   if (plan.algo == "dagger" && course) std::printf("Expert policy loaded\n");
   std::fflush(stdout);
 
-  L::EvalProtocol periodic{static_cast<int>(c.integer("eval_every_episodes")), length, c.boolean("eval_deterministic"),
-                           c.text("eval_success") == "survived" ? L::SuccessRule::survived : L::SuccessRule::final_state,
-                           stream(seed, kPeriodicEnv), stream(seed, kPeriodicPolicy)};
-  cli::Monitor mon{env, policy, run, periodic, static_cast<int>(c.integer("eval_every")), -1.0, false, policy.params(), -1};
+  L::EvalProtocol periodic{
+      static_cast<int>(c.integer("eval_every_episodes")),
+      length,
+      c.boolean("eval_deterministic"),
+      c.text("eval_success") == "survived" ? L::SuccessRule::survived : L::SuccessRule::final_state,
+      stream(seed, kPeriodicEnv),
+      stream(seed, kPeriodicPolicy)};
+  cli::Monitor mon{env,   policy,          run, periodic, static_cast<int>(c.integer("eval_every")), -1.0,
+                   false, policy.params(), -1};
   core::Rng order(stream(seed, kOrder));
   // --resume: snapshots after every unit (epoch, round, iteration) the schedule picks; a restored
   // run continues at snapshot.next with the monitor's and the run folder's state of that moment.
@@ -191,25 +209,29 @@ int run_plan(const L::RunPlan& plan, const TrainFlags& f) {
   core::Expected<void> trained;
   if (plan.algo == "bc") {
     L::bc::BcOptions o{static_cast<int>(c.integer("num_epochs")), c.integer("num_iters"),
-                       static_cast<int>(c.integer("batch_size")), c.real("lr"), static_cast<int>(c.integer("log_every")),
-                       c.real("log_divisor")};
+                       static_cast<int>(c.integer("batch_size")), c.real("lr"),
+                       static_cast<int>(c.integer("log_every")),  c.real("log_divisor")};
     const int total = o.num_iters > 0 ? 0 : o.num_epochs;
     L::Trainer trainer(policy, mimic::optim::adam(o.lr));
     loop.trainer = &trainer;
     if (auto ok = restore(o.start_epoch); !ok) return fail(ok.error());
-    const int units = o.num_iters > 0 ? static_cast<int>((o.num_iters + std::max(1, o.log_every) - 1) / std::max(1, o.log_every))
-                                      : o.num_epochs;
+    const int units = o.num_iters > 0
+                          ? static_cast<int>((o.num_iters + std::max(1, o.log_every) - 1) / std::max(1, o.log_every))
+                          : o.num_epochs;
     cli::Progress progress(stderr, *style, total > 0 ? "bc: epoch" : "bc: block", "steps", units);
     progress.set_start(o.start_epoch, trainer.steps());
     std::FILE* out = cli::progress_aware_stdout(progress);
-    auto r = L::bc::train_bc(policy, demos, o, order, out, [&](int epoch, std::int64_t step, double loss) -> core::Expected<void> {
-      if (mon.due(epoch)) progress.clear();
-      if (auto ok = mon.after(epoch, step, loss, "epoch"); !ok) return ok;
-      // The line comes after the snapshot, so a run killed once it appears resumes from this epoch.
-      auto saved = snapshot(epoch + 1, units);
-      progress.update(epoch + 1, step);
-      return saved;
-    }, &trainer);
+    auto r = L::bc::train_bc(
+        policy, demos, o, order, out,
+        [&](int epoch, std::int64_t step, double loss) -> core::Expected<void> {
+          if (mon.due(epoch)) progress.clear();
+          if (auto ok = mon.after(epoch, step, loss, "epoch"); !ok) return ok;
+          // The line comes after the snapshot, so a run killed once it appears resumes from this epoch.
+          auto saved = snapshot(epoch + 1, units);
+          progress.update(epoch + 1, step);
+          return saved;
+        },
+        &trainer);
     cli::close_progress_stdout(out);
     if (!r) trained = r.error();
   } else if (plan.algo == "dagger") {
@@ -237,16 +259,20 @@ int run_plan(const L::RunPlan& plan, const TrainFlags& f) {
     progress.set_start(o.start_round, trainer.steps());
     std::FILE* out = cli::progress_aware_stdout(progress);
     const std::int64_t initial = snap ? -1 : demos.size();  // a resumed run has no first round to measure growth from
-    auto r = L::dagger::train_dagger(policy, demos, env, *expert, o, order, out,
-                                     [&](int round, std::int64_t step, double loss, double) -> core::Expected<void> {
-                                       if (mon.due(round)) progress.clear();
-                                       if (auto ok = mon.after(round, step, loss, "round"); !ok) return ok;
-                                       const double work = initial < 0 ? -1.0 : cli::dagger_work_fraction(
-                                           step, round + 1, o.num_dagger_iters, o.epochs_per_iter, o.batch_size, initial, demos.size());
-                                       auto saved = snapshot(round + 1, o.num_dagger_iters);
-                                       progress.update(round + 1, step, work, std::to_string(demos.size()) + " samples");
-                                       return saved;
-                                     }, &trainer);
+    auto r = L::dagger::train_dagger(
+        policy, demos, env, *expert, o, order, out,
+        [&](int round, std::int64_t step, double loss, double) -> core::Expected<void> {
+          if (mon.due(round)) progress.clear();
+          if (auto ok = mon.after(round, step, loss, "round"); !ok) return ok;
+          const double work = initial < 0
+                                  ? -1.0
+                                  : cli::dagger_work_fraction(step, round + 1, o.num_dagger_iters, o.epochs_per_iter,
+                                                              o.batch_size, initial, demos.size());
+          auto saved = snapshot(round + 1, o.num_dagger_iters);
+          progress.update(round + 1, step, work, std::to_string(demos.size()) + " samples");
+          return saved;
+        },
+        &trainer);
     cli::close_progress_stdout(out);
     if (!r) trained = r.error();
   } else {
@@ -280,14 +306,16 @@ int run_plan(const L::RunPlan& plan, const TrainFlags& f) {
     cli::Progress progress(stderr, *style, "reinforce: iteration", "it", o.num_iters);
     progress.set_start(o.start_iter, o.start_iter);
     std::FILE* out = cli::progress_aware_stdout(progress);
-    auto r = L::reinforce::train_reinforce(policy, **baseline, env, o, order, out,
-                                           [&](int it, double, int, double loss) -> core::Expected<void> {
-                                             if (mon.due(it)) progress.clear();
-                                             if (auto ok = mon.after(it, it + 1, loss, "iteration"); !ok) return ok;
-                                             auto saved = snapshot(it + 1, o.num_iters);
-                                             progress.update(it + 1, it + 1);
-                                             return saved;
-                                           }, &trainer, &baseline_trainer);
+    auto r = L::reinforce::train_reinforce(
+        policy, **baseline, env, o, order, out,
+        [&](int it, double, int, double loss) -> core::Expected<void> {
+          if (mon.due(it)) progress.clear();
+          if (auto ok = mon.after(it, it + 1, loss, "iteration"); !ok) return ok;
+          auto saved = snapshot(it + 1, o.num_iters);
+          progress.update(it + 1, it + 1);
+          return saved;
+        },
+        &trainer, &baseline_trainer);
     cli::close_progress_stdout(out);
     if (!r) trained = r.error();
   }
@@ -296,8 +324,9 @@ int run_plan(const L::RunPlan& plan, const TrainFlags& f) {
     std::string where;
     if (mon.last_good_epoch >= 0) {
       policy.params().copy_values_from(mon.last_good);
-      if (run.save("last_good.ckpt", policy)) where = "; the last good weights (after epoch/round " +
-                                                      std::to_string(mon.last_good_epoch) + ") are in " + run.path("last_good.ckpt");
+      if (run.save("last_good.ckpt", policy))
+        where = "; the last good weights (after epoch/round " + std::to_string(mon.last_good_epoch) + ") are in " +
+                run.path("last_good.ckpt");
     }
     (void)run.flush_metrics();
     return fail(make_error(trained.error().code, "training stopped: " + trained.error().describe() + where));
@@ -305,7 +334,8 @@ int run_plan(const L::RunPlan& plan, const TrainFlags& f) {
   const double train_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::fprintf(stderr, "training took %.2f s\n", train_seconds);
 
-  for (const auto& name : {std::string("final.ckpt"), plan.handout_checkpoint.empty() ? std::string() : plan.handout_checkpoint + ".ckpt"}) {
+  for (const auto& name : {std::string("final.ckpt"),
+                           plan.handout_checkpoint.empty() ? std::string() : plan.handout_checkpoint + ".ckpt"}) {
     if (name.empty()) continue;
     if (auto ok = run.save(name, policy); !ok) return fail(ok.error());
   }
@@ -319,9 +349,11 @@ int run_plan(const L::RunPlan& plan, const TrainFlags& f) {
   // Envs with routes (pointmaze-course) report the route split of the successful episodes.
   final_protocol.route_label = info->route_label;
   const auto result = L::evaluate(env, policy, final_protocol);
-  if (auto ok = cli::write_final_eval(run, mon.last_good_epoch < 0 ? 0 : -1, result, seed); !ok) return fail(ok.error());
+  if (auto ok = cli::write_final_eval(run, mon.last_good_epoch < 0 ? 0 : -1, result, seed); !ok)
+    return fail(ok.error());
   if (f.video > 0) {  // the first episodes of this evaluation, replayed with its seeds
-    if (auto ok = cli::film_evaluation(env, *info, policy, final_protocol, f.video, run.path("videos")); !ok) return fail(ok.error());
+    if (auto ok = cli::film_evaluation(env, *info, policy, final_protocol, f.video, run.path("videos")); !ok)
+      return fail(ok.error());
   }
   cli::write_run_plots_or_warn(run);  // loss.png and success.png from the files just written
   cli::print_final_summary(result);
@@ -337,11 +369,14 @@ int run_plan(const L::RunPlan& plan, const TrainFlags& f) {
 int run_train_command(const TrainFlags& f) {
   if (!f.resume.empty() && f.env.empty()) return resume_alone(f);
   if (f.env.empty() || f.policy.empty()) {
-    if (!f.help_config) return fail(make_error(ErrorCode::invalid_argument, "mimic train needs --env, --algo and --policy"));
+    if (!f.help_config)
+      return fail(make_error(ErrorCode::invalid_argument, "mimic train needs --env, --algo and --policy"));
     if (!L::is_one_of(f.algo, L::kAlgos)) {
-      return fail(make_error(ErrorCode::invalid_argument, "unknown algo '" + f.algo + "'; valid: " + L::join_names(L::kAlgos)));
+      return fail(
+          make_error(ErrorCode::invalid_argument, "unknown algo '" + f.algo + "'; valid: " + L::join_names(L::kAlgos)));
     }
-    std::printf("config keys of algo %s (generic defaults):\n%s", f.algo.c_str(), L::make_algo_config(f.algo).describe().c_str());
+    std::printf("config keys of algo %s (generic defaults):\n%s", f.algo.c_str(),
+                L::make_algo_config(f.algo).describe().c_str());
     return 0;
   }
   if (auto info = reg::env_info(f.env); !info) return fail(info.error());

@@ -55,26 +55,49 @@ std::vector<KeyDefault> table_579(std::string_view env, std::string_view algo) {
 // CSE 571 HW3 (ALGORITHMS.md §2.1, §4.2, §7, §8.2).
 std::vector<KeyDefault> table_571(std::string_view task, bool handout_preset) {
   if (task == "policy_gradient") {
-    return {{"hidden_dim", "64"},      {"hidden_depth", "2"},         {"lr", "1e-3"},
-            {"baseline_lr", "1e-3"},   {"num_iters", "100"},          {"num_trajs", "100"},
-            {"episode_length", "200"}, {"gamma", "0.99"},             {"return_normalization", "batch"},
-            {"baseline_epochs", "5"},  {"baseline_batch_size", "64"}, {"clamp_log_std", "false"},
-            {"std_eps", "0"},          {"eval_episodes", "100"},      {"eval_deterministic", "false"},
-            {"eval_success", "survived"}, {"log_every", "10"}};
+    return {{"hidden_dim", "64"},
+            {"hidden_depth", "2"},
+            {"lr", "1e-3"},
+            {"baseline_lr", "1e-3"},
+            {"num_iters", "100"},
+            {"num_trajs", "100"},
+            {"episode_length", "200"},
+            {"gamma", "0.99"},
+            {"return_normalization", "batch"},
+            {"baseline_epochs", "5"},
+            {"baseline_batch_size", "64"},
+            {"clamp_log_std", "false"},
+            {"std_eps", "0"},
+            {"eval_episodes", "100"},
+            {"eval_deterministic", "false"},
+            {"eval_success", "survived"},
+            {"log_every", "10"}};
   }
-  std::vector<KeyDefault> d = {
-      {"lr", "1e-3"},          {"batch_size", "32"},         {"episode_length", "50"},
-      {"expert_episodes", "5"}, {"eval_episodes", "100"},    {"eval_deterministic", "true"},
-      {"eval_success", "final"}, {"mse_reduction", "mean_all"}, {"expert_mode", "course-mlp"}};
+  std::vector<KeyDefault> d = {{"lr", "1e-3"},
+                               {"batch_size", "32"},
+                               {"episode_length", "50"},
+                               {"expert_episodes", "5"},
+                               {"eval_episodes", "100"},
+                               {"eval_deterministic", "true"},
+                               {"eval_success", "final"},
+                               {"mse_reduction", "mean_all"},
+                               {"expert_mode", "course-mlp"}};
   if (task == "behavior_cloning") {
-    d.insert(d.end(), {{"hidden_dim", "128"}, {"hidden_depth", "2"}, {"num_epochs", "500"},
-                       {"log_every", "50"}, {"log_divisor", "10"}});
+    d.insert(d.end(), {{"hidden_dim", "128"},
+                       {"hidden_depth", "2"},
+                       {"num_epochs", "500"},
+                       {"log_every", "50"},
+                       {"log_divisor", "10"}});
   } else {
     // The documented exception: the handout's 3 x 1000 net with 400 epochs per iteration takes about an
     // hour on one core; the alias runs the same loop with mlp(11, 256, 2, 2) and 40 epochs per iteration.
-    d.insert(d.end(), {{"hidden_dim", handout_preset ? "1000" : "256"}, {"hidden_depth", handout_preset ? "3" : "2"},
-                       {"epochs_per_iter", handout_preset ? "400" : "40"}, {"num_dagger_iters", "10"},
-                       {"num_trajs_per_dagger", "10"}, {"rollout_deterministic", "true"}, {"log_every", "0"}});
+    d.insert(d.end(), {{"hidden_dim", handout_preset ? "1000" : "256"},
+                       {"hidden_depth", handout_preset ? "3" : "2"},
+                       {"epochs_per_iter", handout_preset ? "400" : "40"},
+                       {"num_dagger_iters", "10"},
+                       {"num_trajs_per_dagger", "10"},
+                       {"rollout_deterministic", "true"},
+                       {"log_every", "0"}});
   }
   return d;
 }
@@ -102,28 +125,36 @@ core::Expected<RunPlan> resolve_main(const MainArgs& a) {
   if (!a.task.empty()) {
     if (!is_one_of(a.task, kTasks)) return unknown("task", a.task, kTasks);
     if (!a.env.empty() || !a.train.empty() || !a.policy.empty()) {
-      return make_error(ErrorCode::invalid_argument, "--task selects the second assignment; it takes no --env, --train or --policy");
+      return make_error(ErrorCode::invalid_argument,
+                        "--task selects the second assignment; it takes no --env, --train or --policy");
     }
     plan.course = "571";
     if (a.task == "policy_gradient") {
       plan = {"inverted-pendulum-v4", "reinforce", "gaussian", table_571(a.task, false), "pg_final", "pg", "571"};
     } else {
       const bool dagger = a.task == "dagger";
-      plan = {"reacher-v4", dagger ? "dagger" : "bc", "mlp", table_571(a.task, a.preset == "handout"),
-              dagger ? "dagger_final" : "bc_final", dagger ? "dagger" : "bc", "571"};
+      plan = {"reacher-v4",
+              dagger ? "dagger" : "bc",
+              "mlp",
+              table_571(a.task, a.preset == "handout"),
+              dagger ? "dagger_final" : "bc_final",
+              dagger ? "dagger" : "bc",
+              "571"};
     }
     if (a.preset == "handout" && a.task != "dagger") {
       return make_error(ErrorCode::invalid_argument, "--preset handout applies only to --task dagger");
     }
     return plan;
   }
-  if (a.env.empty()) return make_error(ErrorCode::invalid_argument, "mimic main needs --env (reacher, pointmaze) or --task");
+  if (a.env.empty())
+    return make_error(ErrorCode::invalid_argument, "mimic main needs --env (reacher, pointmaze) or --task");
   if (!is_one_of(a.env, kMainEnvs)) return unknown("env", a.env, kMainEnvs);
   const std::string train = a.train.empty() ? "behavior_cloning" : a.train;
   if (!is_one_of(train, kMainTrains)) return unknown("train", train, kMainTrains);
   const std::string policy = a.policy.empty() ? "gaussian" : a.policy;
   if (!is_one_of(policy, kMainPolicies)) return unknown("policy", policy, kMainPolicies);
-  if (a.preset == "handout") return make_error(ErrorCode::invalid_argument, "--preset handout applies only to --task dagger");
+  if (a.preset == "handout")
+    return make_error(ErrorCode::invalid_argument, "--preset handout applies only to --task dagger");
   plan.env = a.env == "reacher" ? "reacher-v4" : "pointmaze-course";
   plan.algo = train == "dagger" ? "dagger" : "bc";
   plan.policy = policy;
@@ -155,7 +186,8 @@ core::Expected<RunPlan> resolve_train(const std::string& env, const std::string&
     plan.course = "571";
   }
   if (preset == "handout" && !(plan.course == "571" && algo == "dagger")) {
-    return make_error(ErrorCode::invalid_argument, "--preset handout applies only to DAgger with --policy mlp on reacher-v4");
+    return make_error(ErrorCode::invalid_argument,
+                      "--preset handout applies only to DAgger with --policy mlp on reacher-v4");
   }
   return plan;
 }

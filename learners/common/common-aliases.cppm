@@ -10,13 +10,13 @@ export namespace mimic::learners {
 /// What a training command resolves to before anything runs: env, algorithm, policy class and
 /// the default table the config starts from (a course handout's, or mimic's generic one).
 struct RunPlan {
-  std::string env;                    // registry name, e.g. "reacher-v4"
-  std::string algo;                   // bc | dagger | reinforce
-  std::string policy;                 // mlp | gaussian | autoregressive
-  std::vector<KeyDefault> defaults;   // config defaults (the course table) applied over algo_keys
-  std::string handout_checkpoint;     // the handout's checkpoint name ("bc_final"), empty for plain train
-  std::string run_name;               // default run folder name under runs/
-  std::string course;                 // "579", "571" or "" (plain `mimic train` off the course tables)
+  std::string env;                   // registry name, e.g. "reacher-v4"
+  std::string algo;                  // bc | dagger | reinforce
+  std::string policy;                // mlp | gaussian | autoregressive
+  std::vector<KeyDefault> defaults;  // config defaults (the course table) applied over algo_keys
+  std::string handout_checkpoint;    // the handout's checkpoint name ("bc_final"), empty for plain train
+  std::string run_name;              // default run folder name under runs/
+  std::string course;                // "579", "571" or "" (plain `mimic train` off the course tables)
 };
 
 /// The flags of `mimic main` that select the run (the handouts' launcher arguments).

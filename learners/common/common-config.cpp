@@ -3,13 +3,13 @@ module;
 #include <cmath>
 #include <cstdint>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
 #include <string_view>
 #include <system_error>
 #include <utility>
 #include <vector>
-#include <nlohmann/json.hpp>
 module mimic.learners.common;
 import mimic.core;
 
@@ -21,10 +21,14 @@ using core::make_error;
 
 std::string_view type_name(ConfigType type) {
   switch (type) {
-    case ConfigType::integer: return "integer";
-    case ConfigType::real: return "real";
-    case ConfigType::boolean: return "boolean";
-    case ConfigType::text: return "text";
+    case ConfigType::integer:
+      return "integer";
+    case ConfigType::real:
+      return "real";
+    case ConfigType::boolean:
+      return "boolean";
+    case ConfigType::text:
+      return "text";
   }
   return "?";
 }
@@ -99,7 +103,8 @@ core::Expected<void> Config::set(std::string_view key, std::string_view value) {
   if (i == keys_.size()) {
     for (const auto& [old_name, now] : kRenamedKeys) {
       if (key == old_name) {
-        return make_error(ErrorCode::invalid_argument, "config key '" + std::string(key) + "' was renamed; use " + std::string(now));
+        return make_error(ErrorCode::invalid_argument,
+                          "config key '" + std::string(key) + "' was renamed; use " + std::string(now));
       }
     }
     return make_error(ErrorCode::invalid_argument,
@@ -176,10 +181,18 @@ std::string Config::to_json() const {
   nlohmann::ordered_json doc = nlohmann::ordered_json::object();
   for (std::size_t i = 0; i < keys_.size(); ++i) {
     switch (keys_[i].type) {
-      case ConfigType::integer: doc[keys_[i].name] = std::stoll(values_[i]); break;
-      case ConfigType::real: doc[keys_[i].name] = std::stod(values_[i]); break;
-      case ConfigType::boolean: doc[keys_[i].name] = values_[i] == "true"; break;
-      case ConfigType::text: doc[keys_[i].name] = values_[i]; break;
+      case ConfigType::integer:
+        doc[keys_[i].name] = std::stoll(values_[i]);
+        break;
+      case ConfigType::real:
+        doc[keys_[i].name] = std::stod(values_[i]);
+        break;
+      case ConfigType::boolean:
+        doc[keys_[i].name] = values_[i] == "true";
+        break;
+      case ConfigType::text:
+        doc[keys_[i].name] = values_[i];
+        break;
     }
   }
   return doc.dump(2);

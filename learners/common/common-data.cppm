@@ -8,14 +8,14 @@ export namespace mimic::learners {
 
 /// One rollout, as the course's path dicts hold it (DATA_FORMATS §1.1), plus what evaluation needs.
 struct Path {
-  int length = 0;                // T steps taken
-  std::vector<double> obs;       // (T x obs_dim) o_t, the observation each action was taken in
-  std::vector<double> actions;   // (T x act_dim) executed actions
-  std::vector<double> labels;    // (T x act_dim) expert labels of obs (DAgger, demonstrations); empty without an expert
-  std::vector<double> rewards;   // (T)
-  bool terminated = false;       // the last step ended the episode (goal reached, pendulum fell)
-  bool success = false;          // the env's success flag at the final state
-  double total_reward = 0.0;     // Σ rewards
+  int length = 0;               // T steps taken
+  std::vector<double> obs;      // (T x obs_dim) o_t, the observation each action was taken in
+  std::vector<double> actions;  // (T x act_dim) executed actions
+  std::vector<double> labels;   // (T x act_dim) expert labels of obs (DAgger, demonstrations); empty without an expert
+  std::vector<double> rewards;  // (T)
+  bool terminated = false;      // the last step ended the episode (goal reached, pendulum fell)
+  bool success = false;         // the env's success flag at the final state
+  double total_reward = 0.0;    // Σ rewards
 };
 
 /// Training pairs stacked over paths: what BC and DAgger train on (float32, like the references'

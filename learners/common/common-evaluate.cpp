@@ -1,10 +1,10 @@
 module;
 #include <algorithm>
 #include <cstdint>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <utility>
 #include <vector>
-#include <nlohmann/json.hpp>
 module mimic.learners.common;
 import mimic.core;
 import mimic.envs.api;
@@ -94,8 +94,9 @@ std::string episode_lines(const EvalResult& r) {
 }
 
 std::string summary_lines(const EvalResult& r) {
-  return "Success rate:  " + python_repr(r.success_rate) + "\n" + "Average reward (success only):  " +
-         python_repr(r.avg_reward_success) + "\n" + "Average reward (all):  " + python_repr(r.avg_reward_all) + "\n";
+  return "Success rate:  " + python_repr(r.success_rate) + "\n" +
+         "Average reward (success only):  " + python_repr(r.avg_reward_success) + "\n" +
+         "Average reward (all):  " + python_repr(r.avg_reward_all) + "\n";
 }
 
 std::string wilson_line(const EvalResult& r) {

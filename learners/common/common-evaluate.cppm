@@ -40,11 +40,11 @@ struct EvalResult {
   std::vector<int> lengths;           // (episodes)
   int successes = 0;
   int episodes = 0;
-  double success_rate = 0.0;          // successes / episodes
-  double avg_reward_success = 0.0;    // Σ successful returns / max(successes, 1)
-  double avg_reward_all = 0.0;        // Σ returns / episodes
-  Interval wilson;                    // 95 % Wilson interval of the success rate
-  std::vector<std::string> routes;    // (episodes) route names if the protocol had a route_label, else empty
+  double success_rate = 0.0;        // successes / episodes
+  double avg_reward_success = 0.0;  // Σ successful returns / max(successes, 1)
+  double avg_reward_all = 0.0;      // Σ returns / episodes
+  Interval wilson;                  // 95 % Wilson interval of the success rate
+  std::vector<std::string> routes;  // (episodes) route names if the protocol had a route_label, else empty
 };
 
 /// A route's count among the successful episodes ("left", "right", …), in first-seen order.

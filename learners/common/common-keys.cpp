@@ -19,14 +19,17 @@ void add_common(std::vector<ConfigKey>& k) {
   k.push_back({"lr", T::real, "1e-4", "Adam learning rate (constant)"});
   k.push_back({"episode_length", T::integer, "0",
                "step cap of every rollout: demonstrations, DAgger, evaluation (0 = the env's time limit)"});
-  k.push_back({"normalize_obs", T::boolean, "false", "standardise observations with dataset mean/std (stored in the checkpoint)"});
-  k.push_back({"normalize_actions", T::boolean, "false", "standardise actions with dataset mean/std (stored in the checkpoint)"});
+  k.push_back({"normalize_obs", T::boolean, "false",
+               "standardise observations with dataset mean/std (stored in the checkpoint)"});
+  k.push_back({"normalize_actions", T::boolean, "false",
+               "standardise actions with dataset mean/std (stored in the checkpoint)"});
   k.push_back({"log_std_min", T::real, "-5", "gaussian: lower clamp of the state-dependent log-std"});
   k.push_back({"log_std_max", T::real, "2", "gaussian: upper clamp of the state-dependent log-std"});
   k.push_back({"clamp_log_std", T::boolean, "true", "gaussian: clamp log-std to [log_std_min, log_std_max]"});
   k.push_back({"std_eps", T::real, "1e-8", "gaussian: sigma = exp(log_std) + std_eps"});
   k.push_back({"bins", T::integer, "10", "autoregressive: buckets per action dimension"});
-  k.push_back({"ac_margin", T::real, "0.1", "autoregressive: bounds = [min - margin, max + margin] of the expert actions"});
+  k.push_back(
+      {"ac_margin", T::real, "0.1", "autoregressive: bounds = [min - margin, max + margin] of the expert actions"});
   k.push_back({"ar_condition", T::text, "centres",
                "autoregressive: previous dims enter as bucket 'centres' (matches sampling) or 'raw' dataset values"});
   k.push_back({"mse_reduction", T::text, "mean_all", "mlp: 'mean_all' (F.mse_loss) or 'sum_dims_mean_batch'"});
@@ -34,17 +37,21 @@ void add_common(std::vector<ConfigKey>& k) {
   k.push_back({"eval_deterministic", T::boolean, "false", "evaluate with the mean/mode action instead of sampling"});
   k.push_back({"eval_success", T::text, "final",
                "success rule: 'final' (env success flag at the last state) or 'survived' (ran episode_length steps)"});
-  k.push_back({"eval_every", T::integer, "0", "periodic evaluation every N epochs/iterations (0 = only the final one)"});
+  k.push_back(
+      {"eval_every", T::integer, "0", "periodic evaluation every N epochs/iterations (0 = only the final one)"});
   k.push_back({"eval_every_episodes", T::integer, "20", "episodes of each periodic evaluation"});
   k.push_back({"log_every", T::integer, "1", "print the loss line every N epochs (0 = never)"});
   k.push_back({"log_divisor", T::real, "0", "divide the epoch's summed loss by this (0 = by the batch count)"});
 }
 
 void add_demos(std::vector<ConfigKey>& k) {
-  k.push_back({"expert_episodes", T::integer, "5", "demonstrations collected with the env's expert when no --dataset is given"});
-  k.push_back({"expert_mode", T::text, "", "the env's expert mode for demonstrations and labels ('' = the env's default)"});
+  k.push_back({"expert_episodes", T::integer, "5",
+               "demonstrations collected with the env's expert when no --dataset is given"});
+  k.push_back(
+      {"expert_mode", T::text, "", "the env's expert mode for demonstrations and labels ('' = the env's default)"});
   k.push_back({"demo_expert_reset", T::text, "episode",
-               "demonstrations: the expert starts once per 'episode' (the course) or afresh at every 'state' (Markovian actions)"});
+               "demonstrations: the expert starts once per 'episode' (the course) or afresh at every 'state' "
+               "(Markovian actions)"});
   k.push_back({"expert_carry_over", T::boolean, "false",
                "demonstrations: one expert runs through all episodes in order, never reset (the course's "
                "WaypointController; default: reset per episode)"});
@@ -75,17 +82,20 @@ std::vector<ConfigKey> algo_keys(std::string_view algo) {
   if (algo == "bc") {
     add_demos(k);
     k.push_back({"num_epochs", T::integer, "500", "passes over the shuffled dataset"});
-    k.push_back({"num_iters", T::integer, "0", "if > 0: train this many minibatches instead of epochs (ManiSkill style)"});
+    k.push_back(
+        {"num_iters", T::integer, "0", "if > 0: train this many minibatches instead of epochs (ManiSkill style)"});
   } else if (algo == "dagger") {
     add_demos(k);
-    k.push_back({"num_epochs", T::integer, "500", "the handout's num_epochs; epochs per iteration = int(num_epochs/10)"});
+    k.push_back(
+        {"num_epochs", T::integer, "500", "the handout's num_epochs; epochs per iteration = int(num_epochs/10)"});
     k.push_back({"epochs_per_iter", T::integer, "-1", "epochs per DAgger iteration (-1 = int(num_epochs/10))"});
     k.push_back({"num_dagger_iters", T::integer, "10", "train / roll out / relabel / aggregate rounds"});
     k.push_back({"num_trajs_per_dagger", T::integer, "10", "learner rollouts relabelled per round"});
     k.push_back({"rollout_deterministic", T::boolean, "false", "learner rollouts use the mean/mode action"});
-    k.push_back({"relabel", T::text, "state",
-                 "'state': each visited state is labelled by a freshly started expert (Markovian labels); 'path': the "
-                 "expert is started once per path and tracks it (the reference; a waypoint tracker then lags the learner)"});
+    k.push_back(
+        {"relabel", T::text, "state",
+         "'state': each visited state is labelled by a freshly started expert (Markovian labels); 'path': the "
+         "expert is started once per path and tracks it (the reference; a waypoint tracker then lags the learner)"});
     k.push_back({"beta_schedule", T::text, "none",
                  "expert mixing: 'none' (beta = 0), 'linear' (min(1, (R - r)/R)) or 'exponential' (p^r)"});
     k.push_back({"beta_rounds", T::integer, "15", "R of the linear beta schedule"});
@@ -179,7 +189,8 @@ core::Expected<void> validate_config(const Config& c) {
   if (c.has("demo_expert_reset") && c.text("demo_expert_reset") != "episode" && c.text("demo_expert_reset") != "state")
     return bad("demo_expert_reset", "must be one of: episode, state; got '" + c.text("demo_expert_reset") + "'");
   if (c.has("expert_carry_over") && c.boolean("expert_carry_over") && c.text("demo_expert_reset") == "state")
-    return bad("expert_carry_over", "= true contradicts demo_expert_reset = state (an expert started afresh at every state)");
+    return bad("expert_carry_over",
+               "= true contradicts demo_expert_reset = state (an expert started afresh at every state)");
   if (c.has("return_normalization")) {
     const auto& r = c.text("return_normalization");
     if (r != "batch" && r != "skeleton" && r != "none")

@@ -115,7 +115,8 @@ std::vector<Path> rollout(const envs::Env& env, policies::Policy* policy, envs::
   core::check(n > 0 && o.episode_length > 0, "rollout: need episodes > 0 and episode_length > 0");
   core::check(policy != nullptr || expert != nullptr, "rollout: need a policy or an expert");
   core::check(!(o.label || o.beta > 0) || expert != nullptr, "rollout: labels and beta mixing need an expert");
-  core::check(!(o.expert_carry_over && o.fresh_labels), "rollout: expert_carry_over and fresh_labels exclude each other");
+  core::check(!(o.expert_carry_over && o.fresh_labels),
+              "rollout: expert_carry_over and fresh_labels exclude each other");
   if (policy) {
     core::check(policy->spec().obs_dim == spec.obs_dim && policy->spec().act_dim == ad,
                 "rollout: policy sizes differ from the env's");

@@ -7,7 +7,8 @@ import mimic.core;
 namespace mimic::learners {
 
 Interval wilson_interval(int successes, int trials, double z) {
-  core::check(trials > 0 && successes >= 0 && successes <= trials, "wilson_interval: need 0 <= successes <= trials, trials > 0");
+  core::check(trials > 0 && successes >= 0 && successes <= trials,
+              "wilson_interval: need 0 <= successes <= trials, trials > 0");
   const double n = trials;
   const double p = successes / n;
   const double z2 = z * z;

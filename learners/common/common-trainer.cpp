@@ -20,9 +20,9 @@ core::Expected<double> Trainer::step(std::span<const float> obs, std::span<const
   params.zero_grad();
   const double loss = policy_.loss_backward(obs, actions, n, weights);
   if (!std::isfinite(loss)) {
-    return core::make_error(core::ErrorCode::numeric, "training loss is " + std::string(std::isnan(loss) ? "NaN" : "infinite") +
-                                                          " at optimiser step " + std::to_string(steps_ + 1) +
-                                                          " (try a lower lr)");
+    return core::make_error(core::ErrorCode::numeric,
+                            "training loss is " + std::string(std::isnan(loss) ? "NaN" : "infinite") +
+                                " at optimiser step " + std::to_string(steps_ + 1) + " (try a lower lr)");
   }
   optimizer_.step(params);
   ++steps_;

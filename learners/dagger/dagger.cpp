@@ -17,10 +17,12 @@ namespace mimic::learners::dagger {
 
 double beta_at(const DaggerOptions& o, int round) {
   switch (o.beta_schedule) {
-    case BetaSchedule::none: return 0.0;
+    case BetaSchedule::none:
+      return 0.0;
     case BetaSchedule::linear:
       return std::min(1.0, std::max(0.0, static_cast<double>(o.beta_rounds - round) / o.beta_rounds));
-    case BetaSchedule::exponential: return std::pow(o.beta_p, round);
+    case BetaSchedule::exponential:
+      return std::pow(o.beta_p, round);
   }
   return 0.0;
 }
@@ -51,12 +53,13 @@ core::Expected<DaggerResult> train_dagger(policies::Policy& policy, Transitions&
     double last_loss = 0.0;
     for (int epoch = 0; epoch < o.epochs_per_iter; ++epoch) {
       if (data.size() < o.batch_size) {
-        return core::make_error(core::ErrorCode::invalid_argument,
-                                "dagger: " + std::to_string(data.size()) + " samples, fewer than batch_size " +
-                                    std::to_string(o.batch_size));
+        return core::make_error(core::ErrorCode::invalid_argument, "dagger: " + std::to_string(data.size()) +
+                                                                       " samples, fewer than batch_size " +
+                                                                       std::to_string(o.batch_size));
       }
       auto loss = trainer.epoch(data, o.batch_size, data_rng);
-      if (!loss) return loss.error().with_context("dagger round " + std::to_string(round) + " epoch " + std::to_string(epoch));
+      if (!loss)
+        return loss.error().with_context("dagger round " + std::to_string(round) + " epoch " + std::to_string(epoch));
       last_loss = loss->sum / loss->batches;
       if (out && o.log_every > 0 && epoch % o.log_every == 0) {
         std::fprintf(out, "[%d, %5d] loss: %s\n", epoch + 1, loss->batches, fixed(last_loss, 8).c_str());

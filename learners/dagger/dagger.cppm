@@ -18,20 +18,20 @@ enum class BetaSchedule { none, linear, exponential };
 /// DAgger settings (ALGORITHMS §4.1, §4.2; the config keys of the same names).
 struct DaggerOptions {
   int num_dagger_iters = 10;
-  int epochs_per_iter = 50;           // 579: int(num_epochs/10); 571: 400 (alias: 40)
+  int epochs_per_iter = 50;  // 579: int(num_epochs/10); 571: 400 (alias: 40)
   int num_trajs_per_dagger = 10;
   int batch_size = 32;
   int episode_length = 50;
-  double lr = 1e-3;                   // one Adam for the whole run
-  bool rollout_deterministic = false; // 571 rolls out get_action (deterministic); 579 samples
+  double lr = 1e-3;                    // one Adam for the whole run
+  bool rollout_deterministic = false;  // 571 rolls out get_action (deterministic); 579 samples
   BetaSchedule beta_schedule = BetaSchedule::none;
-  int beta_rounds = 15;               // R of LinearBetaSchedule
-  double beta_p = 0.5;                // p of ExponentialBetaSchedule
-  bool beta_per_episode = false;      // mixing granularity
-  bool fresh_labels = true;           // relabel each state with a freshly started expert (see RolloutOptions)
-  int log_every = 1;                  // print `[%d, %5d] loss: %.8f` every N epochs (0 = none, 571)
-  std::uint64_t seed = 0;             // rollouts of round r use streams derived from (seed, r)
-  int start_round = 0;                // --resume: rounds already done (`data` then holds their aggregate)
+  int beta_rounds = 15;           // R of LinearBetaSchedule
+  double beta_p = 0.5;            // p of ExponentialBetaSchedule
+  bool beta_per_episode = false;  // mixing granularity
+  bool fresh_labels = true;       // relabel each state with a freshly started expert (see RolloutOptions)
+  int log_every = 1;              // print `[%d, %5d] loss: %.8f` every N epochs (0 = none, 571)
+  std::uint64_t seed = 0;         // rollouts of round r use streams derived from (seed, r)
+  int start_round = 0;            // --resume: rounds already done (`data` then holds their aggregate)
 };
 
 /// β of round r under the schedule: linear min(1, max(0, (R − r)/R)), exponential p^r, none 0.

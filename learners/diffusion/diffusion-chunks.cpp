@@ -34,8 +34,7 @@ std::int64_t window_count(int length, Windowing rule, int obs_horizon, int pred_
 
 ChunkData make_windows(std::span<const Demo> demos, Windowing rule, int obs_dim, int act_dim, int obs_horizon,
                        int pred_horizon, int action_horizon, std::span<const float> pad_action) {
-  core::check(obs_dim > 0 && act_dim > 0 && obs_horizon >= 1 && pred_horizon >= obs_horizon,
-              "make_windows: bad sizes");
+  core::check(obs_dim > 0 && act_dim > 0 && obs_horizon >= 1 && pred_horizon >= obs_horizon, "make_windows: bad sizes");
   core::check(pad_action.empty() || pad_action.size() == static_cast<std::size_t>(act_dim),
               "make_windows: pad_action must have act_dim entries");
   ChunkData out;

@@ -27,8 +27,8 @@ struct ChunkData {
 
 /// How windows are cut and padded.
 enum class Windowing {
-  course,    ///< 579 create_sample_indices/sample_sequence: idx = −(T_o−1) … L − T_p + T_a − 1, edge repetition
-  maniskill, ///< MS-DP SmallDemoDataset: s = −(T_o−1) … L − T_o − 1, obs[0]/actions[0] prepended, pad action after
+  course,     ///< 579 create_sample_indices/sample_sequence: idx = −(T_o−1) … L − T_p + T_a − 1, edge repetition
+  maniskill,  ///< MS-DP SmallDemoDataset: s = −(T_o−1) … L − T_o − 1, obs[0]/actions[0] prepended, pad action after
 };
 
 /// Cuts every episode into windows (L − 1 per episode under both rules with the reference

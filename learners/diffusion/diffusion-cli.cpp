@@ -7,8 +7,8 @@ module;
 #include <map>
 #include <memory>
 #include <optional>
-#include <stdexcept>
 #include <span>
+#include <stdexcept>
 #include <string>
 #include <system_error>
 #include <utility>
@@ -91,20 +91,34 @@ core::Expected<void> apply_set(RunOptions& o, const std::string& kv) {
     return core::make_error(core::ErrorCode::invalid_argument, "--set expects key=value, got '" + kv + "'");
   const std::string k = kv.substr(0, eq), v = kv.substr(eq + 1);
   try {
-    if (k == "epochs") o.recipe.epochs = std::stoi(v);
-    else if (k == "total_iters") o.recipe.total_iters = std::stoll(v);
-    else if (k == "batch_size") o.recipe.batch_size = std::stoi(v);
-    else if (k == "lr") o.recipe.lr = std::stod(v);
-    else if (k == "expert_episodes") o.demo_episodes = std::stoi(v);
-    else if (k == "eval_episodes") o.eval_episodes = std::stoi(v);
-    else if (k == "eval_every") o.recipe.eval_every = std::stoll(v);
-    else if (k == "periodic_eval_episodes") o.periodic_eval_episodes = std::stoi(v);
-    else if (k == "expert_mode") o.expert_mode = v;
-    else if (k == "ema") o.recipe.ema = std::stoi(v) != 0;
-    else if (k == "bf16") o.bf16 = std::stoi(v) != 0;
-    else if (k == "action_horizon") o.recipe.action_horizon = std::stoi(v);
-    else if (k == "down_dims") o.recipe.down_dims = int_list(v);
-    else if (k == "embed_dim") o.recipe.embed_dim = std::stoi(v);
+    if (k == "epochs")
+      o.recipe.epochs = std::stoi(v);
+    else if (k == "total_iters")
+      o.recipe.total_iters = std::stoll(v);
+    else if (k == "batch_size")
+      o.recipe.batch_size = std::stoi(v);
+    else if (k == "lr")
+      o.recipe.lr = std::stod(v);
+    else if (k == "expert_episodes")
+      o.demo_episodes = std::stoi(v);
+    else if (k == "eval_episodes")
+      o.eval_episodes = std::stoi(v);
+    else if (k == "eval_every")
+      o.recipe.eval_every = std::stoll(v);
+    else if (k == "periodic_eval_episodes")
+      o.periodic_eval_episodes = std::stoi(v);
+    else if (k == "expert_mode")
+      o.expert_mode = v;
+    else if (k == "ema")
+      o.recipe.ema = std::stoi(v) != 0;
+    else if (k == "bf16")
+      o.bf16 = std::stoi(v) != 0;
+    else if (k == "action_horizon")
+      o.recipe.action_horizon = std::stoi(v);
+    else if (k == "down_dims")
+      o.recipe.down_dims = int_list(v);
+    else if (k == "embed_dim")
+      o.recipe.embed_dim = std::stoi(v);
     else {
       std::string valid;
       for (const auto& key : kKeys) valid += (valid.empty() ? "" : ", ") + std::string(key.name);
@@ -129,8 +143,10 @@ int run_cli(const CliArgs& a, const VideoHooks& video) {
   RunOptions o;
   o.env = a.env;
   if (a.alias) {
-    if (a.env == "pointmaze") o.env = "pointmaze-course";
-    else if (a.env == "reacher") o.env = "reacher-v4";
+    if (a.env == "pointmaze")
+      o.env = "pointmaze-course";
+    else if (a.env == "reacher")
+      o.env = "reacher-v4";
   }
   if (auto info = envs::registry::env_info(o.env); !info) return bad(info.error().message);
   const std::string recipe = !a.recipe.empty() ? a.recipe : (o.env == "pointmaze-course" ? "course" : "maniskill");
@@ -150,7 +166,8 @@ int run_cli(const CliArgs& a, const VideoHooks& video) {
   if (auto ok = policies::validate(spec_for(o.recipe, 1, 1)); !ok) return bad(ok.error().message);
   o.seed = a.seed;
   if (a.video > 0) {  // ffmpeg, a renderer and a time limit, before anything is written
-    core::check(static_cast<bool>(video.check) && static_cast<bool>(video.film), "run_cli: --video needs both VideoHooks");
+    core::check(static_cast<bool>(video.check) && static_cast<bool>(video.film),
+                "run_cli: --video needs both VideoHooks");
     if (auto ok = video.check(o.env); !ok) return bad(ok.error().describe());
   }
   o.out_dir = !a.resume.empty() ? a.resume : !a.out.empty() ? a.out : "runs/diffusion_" + o.env + "_" + recipe;
@@ -180,17 +197,23 @@ int run_cli(const CliArgs& a, const VideoHooks& video) {
   const auto& ev = res->eval;
   const auto summary = summarize(ev.returns, ev.success, std::vector<int>(ev.returns.size(), 0));
   if (auto ok = records.final_eval(ev.success_rate, ev.avg_reward_all); !ok) return bad(ok.error().describe());
-  if (auto ok = write_text_file(o.out_dir + "/eval.json", eval_json(summary, o.seed)); !ok) return bad(ok.error().describe());
+  if (auto ok = write_text_file(o.out_dir + "/eval.json", eval_json(summary, o.seed)); !ok)
+    return bad(ok.error().describe());
   // --video: the first episodes of the final evaluation, filmed from final.ckpt on the evaluation's
   // own streams, so film k is the episode the `test k` line reports.
   if (a.video > 0) {
-    const FinalEvaluation final_eval{.env = o.env, .checkpoint = o.out_dir + "/final.ckpt", .dir = o.out_dir + "/videos",
-                                     .episodes = o.eval_episodes, .record = a.video, .streams = final_eval_streams(o.seed)};
+    const FinalEvaluation final_eval{.env = o.env,
+                                     .checkpoint = o.out_dir + "/final.ckpt",
+                                     .dir = o.out_dir + "/videos",
+                                     .episodes = o.eval_episodes,
+                                     .record = a.video,
+                                     .streams = final_eval_streams(o.seed)};
     if (auto ok = video.film(final_eval); !ok) return bad(ok.error().describe());
   }
   // loss.png and success.png like every other run; a plot that cannot be drawn is reported but
   // does not fail a finished run.
-  if (auto ok = plot::write_run_plots(o.out_dir); !ok) std::fprintf(stderr, "warning: %s\n", ok.error().describe().c_str());
+  if (auto ok = plot::write_run_plots(o.out_dir); !ok)
+    std::fprintf(stderr, "warning: %s\n", ok.error().describe().c_str());
   if (!res->demo_routes.empty()) {
     int l = 0, rr = 0;
     for (std::size_t i = 0; i < res->eval.routes.size(); ++i)
@@ -209,7 +232,9 @@ core::Expected<void> configure_sampling(policies::DiffusionPolicy& policy, const
     const auto it = ckpt.metadata.find(key);
     return it == ckpt.metadata.end() ? std::string() : it->second;
   };
-  const std::string name = !f.sampler.empty() ? f.sampler : !meta("eval_sampler").empty() ? meta("eval_sampler") : "ddpm";
+  const std::string name = !f.sampler.empty()              ? f.sampler
+                           : !meta("eval_sampler").empty() ? meta("eval_sampler")
+                                                           : "ddpm";
   auto kind = policies::parse_sampler(name);
   if (!kind) return kind.error();
   int steps = f.steps;

@@ -47,19 +47,19 @@ struct VideoHooks {
 
 /// Flags of a diffusion training command.
 struct CliArgs {
-  std::string env;                  // registry name (main: "pointmaze" → pointmaze-course, "reacher" → reacher-v4)
-  std::string recipe;               // "course" | "maniskill"; "" = course on pointmaze-course, maniskill elsewhere
-  std::string sampler = "ddpm";     // evaluation sampler: ddpm | ddim
-  int sampling_steps = 10;          // DDIM steps
-  int expert_episodes = -1;         // demonstrations (-1 = the default for the env)
+  std::string env;               // registry name (main: "pointmaze" → pointmaze-course, "reacher" → reacher-v4)
+  std::string recipe;            // "course" | "maniskill"; "" = course on pointmaze-course, maniskill elsewhere
+  std::string sampler = "ddpm";  // evaluation sampler: ddpm | ddim
+  int sampling_steps = 10;       // DDIM steps
+  int expert_episodes = -1;      // demonstrations (-1 = the default for the env)
   std::uint64_t seed = 0;
-  std::string out;                  // run folder ("" = runs/<name>)
-  std::vector<std::string> sets;    // key=value overrides (see diffusion_config_keys)
-  bool alias = false;               // invoked as the handout's `mimic main` command
-  std::string resume;               // --resume runs/NAME: continue from its resume.ckpt
-  int resume_every = 0;             // --resume-every N: a snapshot every N steps (0 = every 10 s)
-  int video = 0;                    // --video N: film the first N final-evaluation episodes (0 = none)
-  std::vector<std::string> command; // the command line after `mimic` (recorded in the snapshot)
+  std::string out;                   // run folder ("" = runs/<name>)
+  std::vector<std::string> sets;     // key=value overrides (see diffusion_config_keys)
+  bool alias = false;                // invoked as the handout's `mimic main` command
+  std::string resume;                // --resume runs/NAME: continue from its resume.ckpt
+  int resume_every = 0;              // --resume-every N: a snapshot every N steps (0 = every 10 s)
+  int video = 0;                     // --video N: film the first N final-evaluation episodes (0 = none)
+  std::vector<std::string> command;  // the command line after `mimic` (recorded in the snapshot)
 };
 
 /// "key  default  meaning" lines for --help-config.

@@ -4,11 +4,11 @@ module;
 #include <cstdint>
 #include <cstdio>
 #include <filesystem>
+#include <nlohmann/json.hpp>
 #include <span>
 #include <string>
 #include <system_error>
 #include <utility>
-#include <nlohmann/json.hpp>
 module mimic.learners.diffusion;
 import mimic.core;
 import mimic.checkpoint;
@@ -126,8 +126,8 @@ std::string run_config_json(const CliArgs& a, const RunOptions& o) {
   j["course"] = a.alias ? "579" : "";
   if (auto env = envs::registry::make_env(o.env)) {
     const auto& es = (*env)->spec();
-    j["architecture"] = nlohmann::ordered_json::parse(policies::diffusion_spec_to_json(spec_for(r, es.obs_dim, es.act_dim)),
-                                                      nullptr, false);
+    j["architecture"] = nlohmann::ordered_json::parse(
+        policies::diffusion_spec_to_json(spec_for(r, es.obs_dim, es.act_dim)), nullptr, false);
   }
   j["config"] = c;
   j["sets"] = a.sets;

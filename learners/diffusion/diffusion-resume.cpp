@@ -34,8 +34,10 @@ core::Expected<void> Resume::load() {
   if (kind == s->ckpt.metadata.end() || kind->second != "diffusion")
     return core::make_error(core::ErrorCode::mismatch, "--resume " + dir_ + ": the snapshot is not a diffusion run's");
   if (s->progress.command != command_)
-    return core::make_error(core::ErrorCode::invalid_argument, "--resume " + dir_ + ": this run was started with other flags; "
-                                                   "pass --resume alone to continue it as it was started");
+    return core::make_error(core::ErrorCode::invalid_argument,
+                            "--resume " + dir_ +
+                                ": this run was started with other flags; "
+                                "pass --resume alone to continue it as it was started");
   loaded_ = std::move(s->ckpt);
   return {};
 }
@@ -72,9 +74,9 @@ core::Expected<void> Resume::start(Trainer& trainer, policies::DiffusionPolicy& 
   st.final_loss = *last;
   if (records_ != nullptr) {  // metrics.csv as it was at the snapshot (absent in older snapshots: a fresh file)
     const auto csv = c.metadata.find("records.csv");
-    auto n = resume::read_counter(c, "records.n");
-    auto sum = resume::read_exact(c, "records.sum");
-    if (csv != c.metadata.end() && n && sum) records_->restore(csv->second, *sum, *n);
+    auto records_n = resume::read_counter(c, "records.n");
+    auto records_sum = resume::read_exact(c, "records.sum");
+    if (csv != c.metadata.end() && records_n && records_sum) records_->restore(csv->second, *records_sum, *records_n);
   }
   resumed_ = true;
   std::fprintf(stderr, "resuming %s after %lld steps\n", dir_.c_str(), static_cast<long long>(st.next));

@@ -19,11 +19,11 @@ export namespace mimic::learners::diffusion {
 
 /// The training loop's bookkeeping that lives outside the Trainer (run()'s locals).
 struct LoopState {
-  std::int64_t next = 0;    // steps completed
-  double epoch_sum = 0;     // loss sum of the current epoch / log interval
-  std::int64_t epoch_n = 0; // steps in it
-  double best = -1;         // best periodic success rate (best.ckpt)
-  double final_loss = 0;    // the last step's loss
+  std::int64_t next = 0;     // steps completed
+  double epoch_sum = 0;      // loss sum of the current epoch / log interval
+  std::int64_t epoch_n = 0;  // steps in it
+  double best = -1;          // best periodic success rate (best.ckpt)
+  double final_loss = 0;     // the last step's loss
 };
 
 /// Snapshots of one run folder, and their restore.

@@ -47,7 +47,8 @@ std::vector<Demo> collect_demos(const envs::Env& env, envs::Expert& expert, int 
       expert.act(i, o, std::span(actions).subspan(static_cast<std::size_t>(i) * a, a));
       auto& dm = demos[i];
       for (int k = 0; k < d; ++k) dm.obs.push_back(static_cast<float>(o[k]));
-      for (int k = 0; k < a; ++k) dm.actions.push_back(static_cast<float>(actions[static_cast<std::size_t>(i) * a + k]));
+      for (int k = 0; k < a; ++k)
+        dm.actions.push_back(static_cast<float>(actions[static_cast<std::size_t>(i) * a + k]));
       traj[i].insert(traj[i].end(), o.begin(), o.end());
       ++dm.length;
     }
@@ -64,7 +65,8 @@ std::vector<Demo> collect_demos(const envs::Env& env, envs::Expert& expert, int 
   if (routes != nullptr) {
     routes->clear();
     for (const auto& t : traj)
-      routes->push_back(std::string(envs::point_maze::course_route_name(envs::point_maze::classify_course_route(t, d))));
+      routes->push_back(
+          std::string(envs::point_maze::course_route_name(envs::point_maze::classify_course_route(t, d))));
   }
   return demos;
 }
@@ -127,7 +129,8 @@ EvalResult evaluate(const envs::Env& env, policies::DiffusionPolicy& policy, int
   r.avg_reward_all = sum_all / episodes;
   if (classify_routes)
     for (const auto& t : traj)
-      r.routes.push_back(std::string(envs::point_maze::course_route_name(envs::point_maze::classify_course_route(t, d))));
+      r.routes.push_back(
+          std::string(envs::point_maze::course_route_name(envs::point_maze::classify_course_route(t, d))));
   r.chunks = policy.chunks_sampled() - chunks0;
   r.network_calls = policy.network_calls() - calls0;
   return r;
@@ -163,7 +166,8 @@ core::Expected<RunResult> run(const RunOptions& o, std::ostream& out, std::ostre
   if (o.recipe.minmax_normalize) {
     std::vector<float> all_obs, all_act;
     for (const auto& dm : demos) {
-      all_obs.insert(all_obs.end(), dm.obs.begin(), dm.obs.begin() + static_cast<std::ptrdiff_t>(dm.length) * es.obs_dim);
+      all_obs.insert(all_obs.end(), dm.obs.begin(),
+                     dm.obs.begin() + static_cast<std::ptrdiff_t>(dm.length) * es.obs_dim);
       all_act.insert(all_act.end(), dm.actions.begin(), dm.actions.end());
     }
     policies::fit_min_max(all_obs, es.obs_dim, spec.obs_min, spec.obs_max);
@@ -197,7 +201,8 @@ core::Expected<RunResult> run(const RunOptions& o, std::ostream& out, std::ostre
   };
   const auto t0 = std::chrono::steady_clock::now();
   const std::int64_t per_epoch = std::max<std::int64_t>(trainer.steps_per_epoch(chunks), 1);
-  if (o.records != nullptr) o.records->set_cadence(metrics_every(total, per_epoch, o.recipe.total_iters == 0), per_epoch);
+  if (o.records != nullptr)
+    o.records->set_cadence(metrics_every(total, per_epoch, o.recipe.total_iters == 0), per_epoch);
   double epoch_sum = 0;
   std::int64_t epoch_n = 0;
   double best = -1;
@@ -222,8 +227,8 @@ core::Expected<RunResult> run(const RunOptions& o, std::ostream& out, std::ostre
       epoch_sum = 0;
       epoch_n = 0;
     } else if (o.recipe.total_iters > 0 && (s + 1) % 500 == 0) {
-      log << "Iteration " << s + 1 << ", loss: " << python_repr(epoch_sum / epoch_n) << ", lr "
-          << trainer.next_lr() << ", " << seconds_since(t0) << " s\n";
+      log << "Iteration " << s + 1 << ", loss: " << python_repr(epoch_sum / epoch_n) << ", lr " << trainer.next_lr()
+          << ", " << seconds_since(t0) << " s\n";
       epoch_sum = 0;
       epoch_n = 0;
     }

@@ -21,21 +21,21 @@ export namespace mimic::learners::diffusion {
 /// Everything a diffusion run needs besides the env.
 struct RunOptions {
   std::string env = "pointmaze-course";
-  std::string expert_mode;          // "" = the env's default expert ("two-route" for multimodal data)
+  std::string expert_mode;  // "" = the env's default expert ("two-route" for multimodal data)
   Recipe recipe = course_recipe();
   int demo_episodes = 200;          // expert demonstrations collected when no dataset is given
   int eval_episodes = 100;          // final evaluation
   int periodic_eval_episodes = 20;  // periodic evaluations (recipe.eval_every), another prefix
   policies::SamplerKind sampler = policies::SamplerKind::ddpm;
-  int sampling_steps = 10;          // DDIM steps
+  int sampling_steps = 10;  // DDIM steps
   std::uint64_t seed = 0;
-  std::string out_dir;              // runs/NAME; empty = nothing written
-  std::string handout_checkpoint;   // the final checkpoint again as out_dir/<name>.ckpt ("" = none), like
-                                    // the other `mimic main` aliases (diffusion_pointmaze_diffusion_final)
-  bool print_tests = true;          // the course's per-episode "test k, success …, reward …" lines
-  bool bf16 = false;                // evaluate with bfloat16 weights (UnetInfer's bf16 path)
-  Resume* resume = nullptr;         // --resume snapshots (diffusion-resume.cpp); null = none
-  Records* records = nullptr;       // metrics.csv rows (diffusion-records.cpp); null = none
+  std::string out_dir;             // runs/NAME; empty = nothing written
+  std::string handout_checkpoint;  // the final checkpoint again as out_dir/<name>.ckpt ("" = none), like
+                                   // the other `mimic main` aliases (diffusion_pointmaze_diffusion_final)
+  bool print_tests = true;         // the course's per-episode "test k, success …, reward …" lines
+  bool bf16 = false;               // evaluate with bfloat16 weights (UnetInfer's bf16 path)
+  Resume* resume = nullptr;        // --resume snapshots (diffusion-resume.cpp); null = none
+  Records* records = nullptr;      // metrics.csv rows (diffusion-records.cpp); null = none
 };
 
 /// Per-episode outcome of an evaluation.
@@ -43,7 +43,7 @@ struct EvalResult {
   int episodes = 0;
   int successes = 0;
   double success_rate = 0;
-  double avg_reward_success = 0;    // Σ returns of successes / max(successes, 1)
+  double avg_reward_success = 0;  // Σ returns of successes / max(successes, 1)
   double avg_reward_all = 0;
   std::vector<std::uint8_t> success;  // (episodes)
   std::vector<double> returns;        // (episodes)
@@ -68,8 +68,8 @@ void print_summary(std::ostream& out, const EvalResult& r);
 
 /// A finished run.
 struct RunResult {
-  EvalResult eval;                      // the final evaluation
-  std::vector<std::string> demo_routes; // routes of the demonstrations (pointmaze-course)
+  EvalResult eval;                       // the final evaluation
+  std::vector<std::string> demo_routes;  // routes of the demonstrations (pointmaze-course)
   double final_loss = 0;
   std::int64_t steps = 0;
   double train_seconds = 0, eval_seconds = 0;

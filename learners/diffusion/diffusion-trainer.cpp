@@ -108,12 +108,13 @@ Trainer::Trainer(policies::DiffusionPolicy& policy, const Recipe& recipe, std::u
     : policy_(policy),
       recipe_(recipe),
       rng_(seed),
-      opt_(policy.params(), [&] {
-        auto c = optim::adamw(recipe.lr, recipe.weight_decay);
-        c.beta1 = recipe.beta1;
-        c.beta2 = recipe.beta2;
-        return c;
-      }()),
+      opt_(policy.params(),
+           [&] {
+             auto c = optim::adamw(recipe.lr, recipe.weight_decay);
+             c.beta1 = recipe.beta1;
+             c.beta2 = recipe.beta2;
+             return c;
+           }()),
       graph_(policy.net().layout()) {
   const std::int64_t t = total > 0 ? total : std::max<std::int64_t>(recipe.total_iters, 1);
   schedule_ = recipe.warmup_fraction > 0 ? optim::warmup_cosine_579(recipe.lr, t)

@@ -17,24 +17,24 @@ export namespace mimic::learners::diffusion {
 /// A named training recipe (issue 5 §3, ALGORITHMS §6.1): horizons, schedule, windowing,
 /// optimiser, LR schedule, EMA and the training length.
 struct Recipe {
-  std::string name;                         // "course" or "maniskill"
+  std::string name;  // "course" or "maniskill"
   int obs_horizon = 2, pred_horizon = 16, action_horizon = 8;
   policies::BetaSchedule schedule = policies::BetaSchedule::squaredcos_cap_v2;
   bool clip_sample = true;
   policies::DdpmVariant variant = policies::DdpmVariant::diffusers;
   Windowing windowing = Windowing::maniskill;
-  bool minmax_normalize = false;            // per-dimension min–max to [−1, 1] (course)
+  bool minmax_normalize = false;  // per-dimension min–max to [−1, 1] (course)
   int embed_dim = 64;
   std::vector<int> down_dims = {64, 128, 256};
   double lr = 1e-4, beta1 = 0.95, beta2 = 0.999, weight_decay = 1e-6;
-  std::int64_t warmup_steps = 500;          // absolute warmup (maniskill); ignored when warmup_fraction > 0
-  double warmup_fraction = 0.0;             // course: W = T // 10
+  std::int64_t warmup_steps = 500;  // absolute warmup (maniskill); ignored when warmup_fraction > 0
+  double warmup_fraction = 0.0;     // course: W = T // 10
   int batch_size = 256;
-  bool drop_last = true;                    // maniskill drops the partial batch; the course keeps it
-  std::int64_t total_iters = 0;             // iteration-based length (maniskill); 0 = epochs
-  int epochs = 0;                           // epoch-based length (course)
-  bool ema = true;                          // diffusers EMA, evaluated and saved beside the raw weights
-  std::int64_t eval_every = 0;              // periodic evaluation (iterations; 0 = only at the end)
+  bool drop_last = true;         // maniskill drops the partial batch; the course keeps it
+  std::int64_t total_iters = 0;  // iteration-based length (maniskill); 0 = epochs
+  int epochs = 0;                // epoch-based length (course)
+  bool ema = true;               // diffusers EMA, evaluated and saved beside the raw weights
+  std::int64_t eval_every = 0;   // periodic evaluation (iterations; 0 = only at the end)
 };
 
 /// The 579 handout recipe with mimic's documented deviations ([64, 128, 256] network, more epochs).
@@ -56,8 +56,7 @@ std::int64_t total_steps(const Recipe& recipe, std::int64_t n_windows);
 class Trainer {
  public:
   /// Trains `policy` (kept by reference) with `recipe`; `seed` drives batches, noise and timesteps.
-  Trainer(policies::DiffusionPolicy& policy, const Recipe& recipe, std::uint64_t seed,
-          std::int64_t total_steps = 0);
+  Trainer(policies::DiffusionPolicy& policy, const Recipe& recipe, std::uint64_t seed, std::int64_t total_steps = 0);
   /// One step; returns the loss (NaN when the forward pass was not finite; the weights are then
   /// left unchanged).
   double step(const ChunkData& data);
@@ -73,12 +72,12 @@ class Trainer {
   /// --resume hook (diffusion-resume.cpp): every piece of mutable training state, by reference,
   /// so a snapshot can save and restore it bitwise.
   struct State {
-    core::Rng& rng;                         // batches, noise and timesteps
-    optim::Optimizer& optimizer;            // AdamW moments and t
-    optim::Ema* ema;                        // null without EMA
+    core::Rng& rng;               // batches, noise and timesteps
+    optim::Optimizer& optimizer;  // AdamW moments and t
+    optim::Ema* ema;              // null without EMA
     std::int64_t& steps;
-    std::vector<std::int64_t>& permutation; // the current epoch's order
-    std::int64_t& cursor;                   // next position in it
+    std::vector<std::int64_t>& permutation;  // the current epoch's order
+    std::int64_t& cursor;                    // next position in it
   };
   /// The mutable state (see State).
   State state() { return {rng_, opt_, ema_ ? &*ema_ : nullptr, step_, perm_, cursor_}; }

@@ -1,6 +1,6 @@
 module;
-#include <algorithm>
 #include <cairo.h>
+#include <algorithm>
 #include <cmath>
 #include <cstddef>
 #include <cstring>
@@ -67,7 +67,8 @@ core::Expected<void> draw_panel(cairo_t* cr, const Chart& c, double ox, double o
   cairo_rectangle(cr, ax.px0, ax.py0, ax.pw, ax.ph);
   cairo_fill(cr);
   // Tick values are in data units; ty() maps them.
-  std::vector<double> yt = c.y_log ? log_ticks(std::pow(10.0, yr.lo), std::pow(10.0, yr.hi)) : nice_ticks(yr.lo, yr.hi, 6);
+  std::vector<double> yt =
+      c.y_log ? log_ticks(std::pow(10.0, yr.lo), std::pow(10.0, yr.hi)) : nice_ticks(yr.lo, yr.hi, 6);
   auto y_inside = [&](double v) {
     const double u = c.y_log ? std::log10(v) : v;
     return u >= yr.lo - 1e-12 && u <= yr.hi + 1e-12;
@@ -126,7 +127,10 @@ core::Expected<void> draw_panel(cairo_t* cr, const Chart& c, double ox, double o
       std::size_t start = 0;
       for (std::size_t k = 0; k <= n; ++k) {
         const bool ok = k < n && std::isfinite(ax.ty(s.y_low[k])) && std::isfinite(ax.ty(s.y_high[k]));
-        if (ok && !open) { open = true; start = k; }
+        if (ok && !open) {
+          open = true;
+          start = k;
+        }
         if (!ok && open) {
           cairo_move_to(cr, px(start), ax.ty(s.y_high[start]));
           for (std::size_t j = start + 1; j < k; ++j) cairo_line_to(cr, px(j), ax.ty(s.y_high[j]));
@@ -142,9 +146,12 @@ core::Expected<void> draw_panel(cairo_t* cr, const Chart& c, double ox, double o
       for (std::size_t k = 0; k < n; ++k) {
         if (!std::isfinite(ax.ty(s.y_low[k])) || !std::isfinite(ax.ty(s.y_high[k]))) continue;
         const double x = px(k), a = ax.ty(s.y_low[k]), b = ax.ty(s.y_high[k]);
-        cairo_move_to(cr, x, a); cairo_line_to(cr, x, b);
-        cairo_move_to(cr, x - 5, a); cairo_line_to(cr, x + 5, a);
-        cairo_move_to(cr, x - 5, b); cairo_line_to(cr, x + 5, b);
+        cairo_move_to(cr, x, a);
+        cairo_line_to(cr, x, b);
+        cairo_move_to(cr, x - 5, a);
+        cairo_line_to(cr, x + 5, a);
+        cairo_move_to(cr, x - 5, b);
+        cairo_line_to(cr, x + 5, b);
       }
       cairo_stroke(cr);
     }
@@ -158,9 +165,14 @@ core::Expected<void> draw_panel(cairo_t* cr, const Chart& c, double ox, double o
       }
       bool pen = false;
       for (std::size_t k = 0; k < n; ++k) {
-        if (!std::isfinite(ax.ty(s.y[k])) || !std::isfinite(s.x[k])) { pen = false; continue; }
-        if (pen) cairo_line_to(cr, px(k), ax.ty(s.y[k]));
-        else cairo_move_to(cr, px(k), ax.ty(s.y[k]));
+        if (!std::isfinite(ax.ty(s.y[k])) || !std::isfinite(s.x[k])) {
+          pen = false;
+          continue;
+        }
+        if (pen)
+          cairo_line_to(cr, px(k), ax.ty(s.y[k]));
+        else
+          cairo_move_to(cr, px(k), ax.ty(s.y[k]));
         pen = true;
       }
       cairo_stroke(cr);
@@ -185,7 +197,8 @@ core::Expected<void> draw_panel(cairo_t* cr, const Chart& c, double ox, double o
   for (double v : yt) {
     if (!y_inside(v)) continue;
     const double y = ax.ty(v);
-    cairo_move_to(cr, ax.px0 - 5, y); cairo_line_to(cr, ax.px0, y);
+    cairo_move_to(cr, ax.px0 - 5, y);
+    cairo_line_to(cr, ax.px0, y);
     cairo_stroke(cr);
     text(cr, c.y_log ? short_number(v) : tick_label(v, ystep), ax.px0 - 8, y, 1, 0.5);
   }
@@ -193,7 +206,8 @@ core::Expected<void> draw_panel(cairo_t* cr, const Chart& c, double ox, double o
   for (std::size_t i = 0; i < xt.size(); ++i) {
     const double x = c.x_categories.empty() ? ax.tx(xt[i]) : ax.px0 + (xt[i] - xr.lo) / (xr.hi - xr.lo) * ax.pw;
     if (x < ax.px0 - 1 || x > ax.px0 + ax.pw + 1) continue;
-    cairo_move_to(cr, x, ax.py0 + ax.ph); cairo_line_to(cr, x, ax.py0 + ax.ph + 5);
+    cairo_move_to(cr, x, ax.py0 + ax.ph);
+    cairo_line_to(cr, x, ax.py0 + ax.ph + 5);
     cairo_stroke(cr);
     const double tw = text_width(cr, xl[i]);
     if (x - tw / 2 < last_right + 6) continue;  // skip a label that would overlap its neighbour
@@ -214,7 +228,8 @@ core::Expected<void> draw_panel(cairo_t* cr, const Chart& c, double ox, double o
   if (!c.note.empty() || no_data) {
     font(cr, 11.5);
     cairo_set_source_rgb(cr, 0.45, 0.45, 0.45);
-    text(cr, no_data ? "no data" + (c.note.empty() ? std::string() : " — " + c.note) : c.note, ax.px0 + 8, ax.py0 + 8, 0, 0);
+    text(cr, no_data ? "no data" + (c.note.empty() ? std::string() : " — " + c.note) : c.note, ax.px0 + 8, ax.py0 + 8,
+         0, 0);
   }
   if (!no_data) draw_legend(cr, c, ax);
   return {};
@@ -243,7 +258,8 @@ core::Expected<void> write_png(const std::string& path, const Figure& f) {
     cairo_surface_destroy(probe);
   }
   const double line_h = kCaptionSize * 1.4;
-  const int caption_h = caption_lines.empty() ? 0 : static_cast<int>(std::ceil(line_h * static_cast<double>(caption_lines.size()) + 16));
+  const int caption_h =
+      caption_lines.empty() ? 0 : static_cast<int>(std::ceil(line_h * static_cast<double>(caption_lines.size()) + 16));
   const int height = f.panel_height + caption_h;
   cairo_surface_t* surface = cairo_image_surface_create(CAIRO_FORMAT_RGB24, width, height);
   cairo_t* cr = cairo_create(surface);

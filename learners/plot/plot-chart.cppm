@@ -13,18 +13,18 @@ enum class Marker { none, circle, square, diamond, triangle };
 /// One curve. NaN y values leave a gap in the line. With y_low/y_high the interval at each point is
 /// drawn as an error bar (or a shaded band when `band`).
 struct Series {
-  std::string label;            // legend text ("" = not in the legend)
-  std::vector<double> x;        // (n)
-  std::vector<double> y;        // (n)
-  std::vector<double> y_low;    // (n) or empty
-  std::vector<double> y_high;   // (n) or empty
-  bool line = true;             // connect the points
+  std::string label;           // legend text ("" = not in the legend)
+  std::vector<double> x;       // (n)
+  std::vector<double> y;       // (n)
+  std::vector<double> y_low;   // (n) or empty
+  std::vector<double> y_high;  // (n) or empty
+  bool line = true;            // connect the points
   Marker marker = Marker::none;
-  bool band = false;            // intervals as a translucent band instead of error bars
-  int color = -1;               // palette index (-1 = the series' position in the chart)
+  bool band = false;  // intervals as a translucent band instead of error bars
+  int color = -1;     // palette index (-1 = the series' position in the chart)
   bool dashed = false;
-  double opacity = 1.0;         // of lines, markers and error bars
-  double dx = 0.0;              // horizontal pixel offset (points beside another series' bars)
+  double opacity = 1.0;  // of lines, markers and error bars
+  double dx = 0.0;       // horizontal pixel offset (points beside another series' bars)
 };
 
 /// One panel: axes with ticks and labels, a title, the series and a legend.
@@ -33,20 +33,20 @@ struct Chart {
   std::string x_label;
   std::string y_label;
   std::vector<Series> series;
-  std::optional<double> y_min;           // fixed y range ends (default: the data's, padded)
+  std::optional<double> y_min;  // fixed y range ends (default: the data's, padded)
   std::optional<double> y_max;
-  bool x_log = false;                    // log10 x axis (all x must be positive)
-  bool y_log = false;                    // log10 y axis (non-positive y values are left out)
-  std::vector<std::string> x_categories; // non-empty: x values are indices 0..k−1 named by these
-  std::vector<double> x_ticks;           // explicit x tick positions in data units (empty = automatic)
-  std::string note;                      // small grey text in the plot area's top-left corner
+  bool x_log = false;                     // log10 x axis (all x must be positive)
+  bool y_log = false;                     // log10 y axis (non-positive y values are left out)
+  std::vector<std::string> x_categories;  // non-empty: x values are indices 0..k−1 named by these
+  std::vector<double> x_ticks;            // explicit x tick positions in data units (empty = automatic)
+  std::string note;                       // small grey text in the plot area's top-left corner
 };
 
 /// A PNG: panels side by side, an optional caption (wrapped) underneath.
 struct Figure {
   std::vector<Chart> panels;  // (n_panels) left to right
   std::string caption;
-  int panel_width = 760;      // pixels per panel
+  int panel_width = 760;  // pixels per panel
   int panel_height = 480;
 };
 

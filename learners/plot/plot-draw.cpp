@@ -1,6 +1,6 @@
 module;
-#include <algorithm>
 #include <cairo.h>
+#include <algorithm>
 #include <cmath>
 #include <cstddef>
 #include <limits>
@@ -14,7 +14,8 @@ namespace mimic::learners::plot {
 void set_rgb(cairo_t* cr, Rgb c, double a) { cairo_set_source_rgba(cr, c.r, c.g, c.b, a); }
 
 void font(cairo_t* cr, double size, bool bold) {
-  cairo_select_font_face(cr, "sans-serif", CAIRO_FONT_SLANT_NORMAL, bold ? CAIRO_FONT_WEIGHT_BOLD : CAIRO_FONT_WEIGHT_NORMAL);
+  cairo_select_font_face(cr, "sans-serif", CAIRO_FONT_SLANT_NORMAL,
+                         bold ? CAIRO_FONT_WEIGHT_BOLD : CAIRO_FONT_WEIGHT_NORMAL);
   cairo_set_font_size(cr, size);
 }
 
@@ -66,15 +67,28 @@ std::vector<std::string> wrap(cairo_t* cr, const std::string& s, double width) {
 
 void marker(cairo_t* cr, Marker m, double x, double y, double r) {
   switch (m) {
-    case Marker::none: return;
-    case Marker::circle: cairo_new_sub_path(cr); cairo_arc(cr, x, y, r, 0, 2 * M_PI); break;
-    case Marker::square: cairo_rectangle(cr, x - r * 0.9, y - r * 0.9, r * 1.8, r * 1.8); break;
+    case Marker::none:
+      return;
+    case Marker::circle:
+      cairo_new_sub_path(cr);
+      cairo_arc(cr, x, y, r, 0, 2 * M_PI);
+      break;
+    case Marker::square:
+      cairo_rectangle(cr, x - r * 0.9, y - r * 0.9, r * 1.8, r * 1.8);
+      break;
     case Marker::diamond:
-      cairo_move_to(cr, x, y - r * 1.3); cairo_line_to(cr, x + r * 1.1, y); cairo_line_to(cr, x, y + r * 1.3);
-      cairo_line_to(cr, x - r * 1.1, y); cairo_close_path(cr); break;
+      cairo_move_to(cr, x, y - r * 1.3);
+      cairo_line_to(cr, x + r * 1.1, y);
+      cairo_line_to(cr, x, y + r * 1.3);
+      cairo_line_to(cr, x - r * 1.1, y);
+      cairo_close_path(cr);
+      break;
     case Marker::triangle:
-      cairo_move_to(cr, x, y - r * 1.3); cairo_line_to(cr, x + r * 1.2, y + r * 0.9); cairo_line_to(cr, x - r * 1.2, y + r * 0.9);
-      cairo_close_path(cr); break;
+      cairo_move_to(cr, x, y - r * 1.3);
+      cairo_line_to(cr, x + r * 1.2, y + r * 0.9);
+      cairo_line_to(cr, x - r * 1.2, y + r * 0.9);
+      cairo_close_path(cr);
+      break;
   }
   cairo_fill(cr);
 }

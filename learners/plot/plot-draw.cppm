@@ -14,10 +14,9 @@ struct Rgb {
   double r, g, b;
 };
 // Matplotlib's tab10: distinct on screen and in greyscale print, the palette readers expect.
-inline constexpr Rgb kPalette[] = {{0.122, 0.467, 0.706}, {1.000, 0.498, 0.055}, {0.173, 0.627, 0.173},
-                                   {0.839, 0.153, 0.157}, {0.580, 0.404, 0.741}, {0.549, 0.337, 0.294},
-                                   {0.890, 0.467, 0.761}, {0.498, 0.498, 0.498}, {0.737, 0.741, 0.133},
-                                   {0.090, 0.745, 0.812}};
+inline constexpr Rgb kPalette[] = {
+    {0.122, 0.467, 0.706}, {1.000, 0.498, 0.055}, {0.173, 0.627, 0.173}, {0.839, 0.153, 0.157}, {0.580, 0.404, 0.741},
+    {0.549, 0.337, 0.294}, {0.890, 0.467, 0.761}, {0.498, 0.498, 0.498}, {0.737, 0.741, 0.133}, {0.090, 0.745, 0.812}};
 inline constexpr int kPaletteSize = 10;
 inline constexpr double kTitleSize = 16, kLabelSize = 14, kTickSize = 12, kLegendSize = 12.5, kCaptionSize = 13.5;
 // Panel margins around the plot rectangle (tick labels and axis labels live there).

@@ -53,7 +53,9 @@ std::optional<double> number(std::string_view cell) {
 std::int64_t RunMetrics::last_step() const { return rows.empty() ? 0 : rows.back().step; }
 
 core::Expected<RunMetrics> parse_metrics_csv(std::string_view text, const std::string& name) {
-  auto bad = [&](std::string why) { return core::make_error(core::ErrorCode::corrupt, "metrics " + name + ": " + why); };
+  auto bad = [&](std::string why) {
+    return core::make_error(core::ErrorCode::corrupt, "metrics " + name + ": " + why);
+  };
   std::vector<std::string_view> lines;
   std::size_t start = 0;
   for (std::size_t i = 0; i <= text.size(); ++i) {
@@ -69,13 +71,19 @@ core::Expected<RunMetrics> parse_metrics_csv(std::string_view text, const std::s
   for (std::size_t i = 0; i < header.size(); ++i) {
     const auto h = trim(header[i]);
     const int idx = static_cast<int>(i);
-    if (h == "step") c_step = idx;
-    else if (h == "epoch") c_epoch = idx;
-    else if (h == "loss") c_loss = idx;
-    else if (h == "eval_success") c_success = idx;
-    else if (h == "eval_reward") c_reward = idx;
+    if (h == "step")
+      c_step = idx;
+    else if (h == "epoch")
+      c_epoch = idx;
+    else if (h == "loss")
+      c_loss = idx;
+    else if (h == "eval_success")
+      c_success = idx;
+    else if (h == "eval_reward")
+      c_reward = idx;
   }
-  if (c_step < 0 || c_loss < 0) return bad("the header needs the columns step and loss, got '" + std::string(lines[0]) + "'");
+  if (c_step < 0 || c_loss < 0)
+    return bad("the header needs the columns step and loss, got '" + std::string(lines[0]) + "'");
   RunMetrics out;
   for (std::size_t l = 1; l < lines.size(); ++l) {
     const auto cells = split(lines[l]);
@@ -100,8 +108,10 @@ core::Expected<RunMetrics> parse_metrics_csv(std::string_view text, const std::s
     r.loss = v[2];
     r.eval_success = v[3];
     r.eval_reward = v[4];
-    if (r.epoch < 0) out.final_eval = r;
-    else out.rows.push_back(r);
+    if (r.epoch < 0)
+      out.final_eval = r;
+    else
+      out.rows.push_back(r);
   }
   return out;
 }

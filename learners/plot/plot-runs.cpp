@@ -183,7 +183,8 @@ Chart success_chart(std::span<const RunInfo> runs) {
     }
   }
   std::string note = runs.size() == 1 ? subtitle(runs[0]) : "";
-  if (!any_periodic) note += std::string(note.empty() ? "" : "; ") + "no periodic evaluation (set eval_every to add one)";
+  if (!any_periodic)
+    note += std::string(note.empty() ? "" : "; ") + "no periodic evaluation (set eval_every to add one)";
   c.note = note;
   return c;
 }

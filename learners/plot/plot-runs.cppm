@@ -22,13 +22,13 @@ struct FinalEval {
 
 /// What the plots show of one run folder (runs/NAME/).
 struct RunInfo {
-  std::string dir;               // as given
-  std::string name;              // the folder's last path component (legend text)
-  std::string env;               // from config.json ("" when absent)
+  std::string dir;   // as given
+  std::string name;  // the folder's last path component (legend text)
+  std::string env;   // from config.json ("" when absent)
   std::string algo;
   std::string policy;
-  int periodic_episodes = 0;     // episodes of each periodic evaluation (config eval_every_episodes; 0 = unknown)
-  RunMetrics metrics;            // metrics.csv
+  int periodic_episodes = 0;  // episodes of each periodic evaluation (config eval_every_episodes; 0 = unknown)
+  RunMetrics metrics;         // metrics.csv
   std::optional<FinalEval> final_eval;  // eval.json, absent while a run is still training
 };
 

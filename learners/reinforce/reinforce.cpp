@@ -31,8 +31,9 @@ core::Expected<ReturnNormalization> parse_return_normalization(std::string_view 
   if (name == "batch") return ReturnNormalization::batch;
   if (name == "skeleton") return ReturnNormalization::skeleton;
   if (name == "none") return ReturnNormalization::none;
-  return core::make_error(core::ErrorCode::invalid_argument,
-                          "return_normalization must be one of: batch, skeleton, none; got '" + std::string(name) + "'");
+  return core::make_error(
+      core::ErrorCode::invalid_argument,
+      "return_normalization must be one of: batch, skeleton, none; got '" + std::string(name) + "'");
 }
 
 void normalize(std::span<double> values, ReturnNormalization mode) {
@@ -99,7 +100,8 @@ core::Expected<ReinforceResult> train_reinforce(policies::Policy& policy, polici
     result.mean_returns.push_back(mean_return);
     result.max_lengths.push_back(max_len);
     if (out && o.log_every > 0 && it % o.log_every == 0) {
-      std::fprintf(out, "Episode: %d, reward: %s, max path length: %d\n", it, python_repr(mean_return).c_str(), max_len);
+      std::fprintf(out, "Episode: %d, reward: %s, max path length: %d\n", it, python_repr(mean_return).c_str(),
+                   max_len);
     }
     normalize(g_all, o.return_normalization);
     const int n = static_cast<int>(g_all.size());

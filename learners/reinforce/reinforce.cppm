@@ -16,7 +16,8 @@ export namespace mimic::learners::reinforce {
 /// How the batch's returns-to-go are scaled before the baseline fit and the policy step.
 enum class ReturnNormalization {
   batch,     ///< (G − mean)/(population std + 1e-9) over the whole batch (ALGORITHMS §7 step 2)
-  skeleton,  ///< G − mean/(std + 1e-9): the 571 skeleton's hint taken literally, which the handout's printed run follows
+  skeleton,  ///< G − mean/(std + 1e-9): the 571 skeleton's hint taken literally, which the handout's printed run
+             ///< follows
   none,      ///< raw returns-to-go
 };
 
@@ -26,12 +27,12 @@ core::Expected<ReturnNormalization> parse_return_normalization(std::string_view 
 /// REINFORCE with a learned state-value baseline (ALGORITHMS §7, 571 policy_gradient.py).
 struct ReinforceOptions {
   int num_iters = 100;
-  int num_trajs = 100;           // trajectories per iteration
-  int episode_length = 200;      // step cap of each trajectory
+  int num_trajs = 100;       // trajectories per iteration
+  int episode_length = 200;  // step cap of each trajectory
   double gamma = 0.99;
   ReturnNormalization return_normalization = ReturnNormalization::batch;
-  double lr = 1e-3;              // policy Adam
-  double baseline_lr = 1e-3;     // baseline Adam
+  double lr = 1e-3;           // policy Adam
+  double baseline_lr = 1e-3;  // baseline Adam
   int baseline_epochs = 5;
   int baseline_batch_size = 64;  // N // 64 minibatches per epoch, remainder dropped
   int log_every = 10;            // `Episode: …` line every N iterations (0 = none)

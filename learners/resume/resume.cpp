@@ -61,10 +61,11 @@ std::string exact_text(double v) {
 
 void put_net(ck::Checkpoint& c, const std::string& net, std::span<const float> values, optim::Optimizer& opt,
              std::int64_t steps, std::span<const std::int64_t> permutation, std::int64_t position) {
-  c.parameters.push_back(ck::NamedTensor::from_f32(net + ".values", {static_cast<std::int64_t>(values.size())}, values));
+  c.parameters.push_back(
+      ck::NamedTensor::from_f32(net + ".values", {static_cast<std::int64_t>(values.size())}, values));
   for (const auto& view : opt.state()) {
-    c.optimizer.tensors.push_back(ck::NamedTensor::from_f32(net + ".opt." + std::string(view.name),
-                                                            {static_cast<std::int64_t>(view.values.size())}, view.values));
+    c.optimizer.tensors.push_back(ck::NamedTensor::from_f32(
+        net + ".opt." + std::string(view.name), {static_cast<std::int64_t>(view.values.size())}, view.values));
   }
   c.optimizer.tensors.push_back(
       ck::NamedTensor::from_i64(net + ".perm", {static_cast<std::int64_t>(permutation.size())}, permutation));
@@ -77,7 +78,8 @@ core::Expected<NetProgress> get_net(const ck::Checkpoint& c, const std::string& 
                                     optim::Optimizer& opt) {
   if (auto ok = read_f32(c.parameters, net + ".values", values); !ok) return ok.error();
   for (const auto& view : opt.state()) {
-    if (auto ok = read_f32(c.optimizer.tensors, net + ".opt." + std::string(view.name), view.values); !ok) return ok.error();
+    if (auto ok = read_f32(c.optimizer.tensors, net + ".opt." + std::string(view.name), view.values); !ok)
+      return ok.error();
   }
   auto opt_t = read_counter(c, net + ".opt.t");
   auto steps = read_counter(c, net + ".steps");
@@ -88,7 +90,8 @@ core::Expected<NetProgress> get_net(const ck::Checkpoint& c, const std::string& 
   core::Error err;
   const ck::NamedTensor* perm = need(c.optimizer.tensors, net + ".perm", err);
   if (!perm) return err;
-  if (perm->dtype != ck::DType::i64) return make_error(ErrorCode::mismatch, "resume snapshot '" + net + ".perm' is not int64");
+  if (perm->dtype != ck::DType::i64)
+    return make_error(ErrorCode::mismatch, "resume snapshot '" + net + ".perm' is not int64");
   const auto pv = perm->i64();
   opt.set_step_count(*opt_t);
   return NetProgress{*steps, std::vector<std::int64_t>(pv.begin(), pv.end()), *pos};
@@ -110,7 +113,8 @@ core::Expected<void> read_f32(std::span<const ck::NamedTensor> list, const std::
 
 core::Expected<std::int64_t> read_counter(const ck::Checkpoint& c, const std::string& name) {
   const auto it = c.optimizer.counters.find(name);
-  if (it == c.optimizer.counters.end()) return make_error(ErrorCode::mismatch, "resume snapshot has no counter '" + name + "'");
+  if (it == c.optimizer.counters.end())
+    return make_error(ErrorCode::mismatch, "resume snapshot has no counter '" + name + "'");
   return it->second;
 }
 
@@ -162,7 +166,8 @@ core::Expected<Snapshot> load(const std::string& path) {
   s.ckpt = std::move(*c);
   const std::string next = meta(s.ckpt, "resume.next");
   if (next.empty() || !s.ckpt.rng_states.contains("order")) {
-    return make_error(ErrorCode::corrupt, "checkpoint " + path + ": not a resume snapshot (no resume.next / order state)");
+    return make_error(ErrorCode::corrupt,
+                      "checkpoint " + path + ": not a resume snapshot (no resume.next / order state)");
   }
   s.progress.next = std::atoi(next.c_str());
   s.progress.best = std::strtod(meta(s.ckpt, "resume.best").c_str(), nullptr);
@@ -194,8 +199,8 @@ core::Expected<void> restore(const Snapshot& s, const Loop& loop) {
     if (!obs || !act) return err;
     if (obs->shape.size() != 2 || act->shape.size() != 2 || obs->shape[1] != loop.data->obs_dim ||
         act->shape[1] != loop.data->act_dim || obs->shape[0] != act->shape[0]) {
-      return make_error(ErrorCode::mismatch, "resume snapshot: DAgger data of shape " + ck::shape_string(obs->shape) + " / " +
-                                                 ck::shape_string(act->shape) + " does not fit obs_dim " +
+      return make_error(ErrorCode::mismatch, "resume snapshot: DAgger data of shape " + ck::shape_string(obs->shape) +
+                                                 " / " + ck::shape_string(act->shape) + " does not fit obs_dim " +
                                                  std::to_string(loop.data->obs_dim) + " / act_dim " +
                                                  std::to_string(loop.data->act_dim));
     }

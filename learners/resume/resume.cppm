@@ -27,11 +27,11 @@ struct Progress {
 /// absent for that algorithm (baseline* only for REINFORCE, data only for DAgger).
 struct Loop {
   policies::Policy* policy = nullptr;
-  Trainer* trainer = nullptr;             // the policy's optimiser and sampler state
-  core::Rng* order = nullptr;             // the data-order stream
-  policies::Policy* baseline = nullptr;   // REINFORCE's value baseline
+  Trainer* trainer = nullptr;            // the policy's optimiser and sampler state
+  core::Rng* order = nullptr;            // the data-order stream
+  policies::Policy* baseline = nullptr;  // REINFORCE's value baseline
   Trainer* baseline_trainer = nullptr;
-  Transitions* data = nullptr;            // DAgger's aggregated data
+  Transitions* data = nullptr;  // DAgger's aggregated data
 };
 
 /// A snapshot read back: the raw checkpoint (tensors, RNG states) and the bookkeeping.
@@ -83,7 +83,8 @@ core::Expected<NetProgress> get_net(const checkpoint::Checkpoint& c, const std::
                                     optim::Optimizer& opt);
 
 /// Copies the float32 entry `name` of `list` into `out`; missing or of another size: ErrorCode::mismatch.
-core::Expected<void> read_f32(std::span<const checkpoint::NamedTensor> list, const std::string& name, std::span<float> out);
+core::Expected<void> read_f32(std::span<const checkpoint::NamedTensor> list, const std::string& name,
+                              std::span<float> out);
 /// The optimizer counter `name`; missing: ErrorCode::mismatch.
 core::Expected<std::int64_t> read_counter(const checkpoint::Checkpoint& c, const std::string& name);
 /// The metadata entry `name` written with exact_text; missing: ErrorCode::mismatch.

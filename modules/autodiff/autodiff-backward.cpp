@@ -66,7 +66,8 @@ void TapeOf<T>::backward_binary(const Node& n) {
           for (I64 i = 0; i < len; ++i) db.data[bo + i] -= g[o + i] * y[o + i] / b.data[bo + i];
       });
       break;
-    default: core::fail("Tape::backward: binary op without a rule");
+    default:
+      core::fail("Tape::backward: binary op without a rule");
   }
 }
 
@@ -115,7 +116,8 @@ void TapeOf<T>::backward_node(const Node& n) {
     case Op::leaf:
     case Op::reshape:  // its gradient buffer is its input's
       return;
-    case Op::binary: return backward_binary(n);
+    case Op::binary:
+      return backward_binary(n);
     case Op::unary:
       if (dx.data) tn::unary_backward<T>(tn::Unary(n.p0), dx, val(n.in[0]), {n.value, n.shape}, dy);
       return;
@@ -128,7 +130,8 @@ void TapeOf<T>::backward_node(const Node& n) {
     case Op::mul_scalar:
       if (dx.data) tn::axpby<T>(dx, n.s0, dy, T(1));
       return;
-    case Op::matmul: return backward_matmul(n);
+    case Op::matmul:
+      return backward_matmul(n);
     case Op::linear: {
       const View<const T> x = val(n.in[0]), w = val(n.in[1]);
       const I64 rows = x.numel() / std::max<I64>(1, x.shape[-1]);
@@ -170,12 +173,10 @@ void TapeOf<T>::backward_node(const Node& n) {
       if (dx.data) tn::slice_backward<T>(dx, dy, int(n.p0), n.p1);
       return;
     case Op::gather_rows:
-      if (dx.data)
-        tn::gather_rows_backward<T>(dx, dy, std::span<const I64>(indices_.data() + n.p1, std::size_t(n.p2)));
+      if (dx.data) tn::gather_rows_backward<T>(dx, dy, std::span<const I64>(indices_.data() + n.p1, std::size_t(n.p2)));
       return;
     case Op::gather_last:
-      if (dx.data)
-        tn::gather_last_backward<T>(dx, dy, std::span<const I64>(indices_.data() + n.p1, std::size_t(n.p2)));
+      if (dx.data) tn::gather_last_backward<T>(dx, dy, std::span<const I64>(indices_.data() + n.p1, std::size_t(n.p2)));
       return;
     case Op::log_softmax:
       if (dx.data) tn::log_softmax_backward<T>(dx, {n.value, n.shape}, dy);
@@ -198,9 +199,9 @@ void TapeOf<T>::backward_node(const Node& n) {
   }
 }
 
-#define MIMIC_AUTODIFF_BACKWARD(T)                                 \
-  template void TapeOf<T>::backward_binary(const Node&);           \
-  template void TapeOf<T>::backward_matmul(const Node&);           \
+#define MIMIC_AUTODIFF_BACKWARD(T)                       \
+  template void TapeOf<T>::backward_binary(const Node&); \
+  template void TapeOf<T>::backward_matmul(const Node&); \
   template void TapeOf<T>::backward_node(const Node&);
 
 MIMIC_AUTODIFF_BACKWARD(float)

@@ -93,8 +93,8 @@ Var TapeOf<T>::mean_all(Var x) {
 
 template <class T>
 Var TapeOf<T>::mse(Var prediction, Var target) {
-  tn::check_shapes(shape(prediction) == shape(target), "Tape::mse", "prediction and target differ",
-                   shape(prediction), shape(target));
+  tn::check_shapes(shape(prediction) == shape(target), "Tape::mse", "prediction and target differ", shape(prediction),
+                   shape(target));
   return mean_all(square(sub(prediction, target)));
 }
 
@@ -112,14 +112,14 @@ Var TapeOf<T>::categorical_log_prob(Var logits, std::span<const std::int64_t> cl
   return gather_last(log_softmax(logits), classes);
 }
 
-#define MIMIC_AUTODIFF_COMPOSITE(T)                                                  \
-  template Var TapeOf<T>::conv1d(Var, Var, Var, int, int);                           \
-  template Var TapeOf<T>::conv_transpose1d(Var, Var, Var, int, int);                 \
-  template Var TapeOf<T>::group_norm(Var, int, Var, Var, T);                         \
-  template Var TapeOf<T>::sum_all(Var);                                              \
-  template Var TapeOf<T>::mean_all(Var);                                             \
-  template Var TapeOf<T>::mse(Var, Var);                                             \
-  template Var TapeOf<T>::gaussian_log_prob(Var, Var, Var);                          \
+#define MIMIC_AUTODIFF_COMPOSITE(T)                                  \
+  template Var TapeOf<T>::conv1d(Var, Var, Var, int, int);           \
+  template Var TapeOf<T>::conv_transpose1d(Var, Var, Var, int, int); \
+  template Var TapeOf<T>::group_norm(Var, int, Var, Var, T);         \
+  template Var TapeOf<T>::sum_all(Var);                              \
+  template Var TapeOf<T>::mean_all(Var);                             \
+  template Var TapeOf<T>::mse(Var, Var);                             \
+  template Var TapeOf<T>::gaussian_log_prob(Var, Var, Var);          \
   template Var TapeOf<T>::categorical_log_prob(Var, std::span<const std::int64_t>);
 
 MIMIC_AUTODIFF_COMPOSITE(float)

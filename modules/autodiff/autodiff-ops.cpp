@@ -67,11 +67,20 @@ Var TapeOf<T>::elementwise(Op op, std::int64_t kind, Var x, T s0, T s1) {
   const View<T> out{n.value, n.shape};
   const View<const T> in = val(x.index);
   switch (op) {
-    case Op::unary: tn::unary<T>(tn::Unary(kind), out, in); break;
-    case Op::clamp: tn::clamp<T>(out, in, s0, s1); break;
-    case Op::add_scalar: tn::add_scalar<T>(out, in, s0); break;
-    case Op::mul_scalar: tn::axpby<T>(out, s0, in, T(0)); break;
-    default: core::fail("Tape::elementwise: not an elementwise op");
+    case Op::unary:
+      tn::unary<T>(tn::Unary(kind), out, in);
+      break;
+    case Op::clamp:
+      tn::clamp<T>(out, in, s0, s1);
+      break;
+    case Op::add_scalar:
+      tn::add_scalar<T>(out, in, s0);
+      break;
+    case Op::mul_scalar:
+      tn::axpby<T>(out, s0, in, T(0));
+      break;
+    default:
+      core::fail("Tape::elementwise: not an elementwise op");
   }
   return push(n);
 }
@@ -130,9 +139,9 @@ template <class T>
 Var TapeOf<T>::matmul(Var a, Var b, Trans ta, Trans tb) {
   const Node& na = node(a);
   const Node& nb = node(b);
-  tn::check_shapes((na.shape.rank == 2 && nb.shape.rank == 2) || (na.shape.rank == 3 && nb.shape.rank >= 2 &&
-                                                                  nb.shape.rank <= 3),
-                   "Tape::matmul", "needs rank 2 x 2 or 3 x (3 or 2) (a, b)", na.shape, nb.shape);
+  tn::check_shapes(
+      (na.shape.rank == 2 && nb.shape.rank == 2) || (na.shape.rank == 3 && nb.shape.rank >= 2 && nb.shape.rank <= 3),
+      "Tape::matmul", "needs rank 2 x 2 or 3 x (3 or 2) (a, b)", na.shape, nb.shape);
   const std::int64_t m = ta == Trans::no ? na.shape[-2] : na.shape[-1];
   const std::int64_t ka = ta == Trans::no ? na.shape[-1] : na.shape[-2];
   const std::int64_t kb = tb == Trans::no ? nb.shape[-2] : nb.shape[-1];
@@ -354,37 +363,37 @@ Var TapeOf<T>::log_softmax(Var x) {
   return push(n);
 }
 
-#define MIMIC_AUTODIFF_OPS(T)                                                                  \
-  template Var TapeOf<T>::binary_op(std::int64_t, Var, Var);                                   \
-  template Var TapeOf<T>::add(Var, Var);                                                       \
-  template Var TapeOf<T>::sub(Var, Var);                                                       \
-  template Var TapeOf<T>::mul(Var, Var);                                                       \
-  template Var TapeOf<T>::div(Var, Var);                                                       \
-  template Var TapeOf<T>::elementwise(Op, std::int64_t, Var, T, T);                            \
-  template Var TapeOf<T>::neg(Var);                                                            \
-  template Var TapeOf<T>::exp(Var);                                                            \
-  template Var TapeOf<T>::log(Var);                                                            \
-  template Var TapeOf<T>::tanh(Var);                                                           \
-  template Var TapeOf<T>::relu(Var);                                                           \
-  template Var TapeOf<T>::sigmoid(Var);                                                        \
-  template Var TapeOf<T>::softplus(Var);                                                       \
-  template Var TapeOf<T>::mish(Var);                                                           \
-  template Var TapeOf<T>::square(Var);                                                         \
-  template Var TapeOf<T>::clamp(Var, T, T);                                                    \
-  template Var TapeOf<T>::add_scalar(Var, T);                                                  \
-  template Var TapeOf<T>::mul_scalar(Var, T);                                                  \
-  template Var TapeOf<T>::matmul(Var, Var, Trans, Trans);                                      \
-  template Var TapeOf<T>::linear(Var, Var, Var);                                               \
-  template Var TapeOf<T>::transpose(Var);                                                      \
-  template Var TapeOf<T>::reshape(Var, Shape);                                                 \
-  template Var TapeOf<T>::broadcast(Var, Shape);                                               \
-  template Var TapeOf<T>::sum(Var, int);                                                       \
-  template Var TapeOf<T>::mean(Var, int);                                                      \
-  template Var TapeOf<T>::concat(std::span<const Var>, int);                                   \
-  template Var TapeOf<T>::concat(std::initializer_list<Var>, int);                             \
-  template Var TapeOf<T>::slice(Var, int, std::int64_t, std::int64_t);                         \
-  template Var TapeOf<T>::gather_rows(Var, std::span<const std::int64_t>);                     \
-  template Var TapeOf<T>::gather_last(Var, std::span<const std::int64_t>);                     \
+#define MIMIC_AUTODIFF_OPS(T)                                              \
+  template Var TapeOf<T>::binary_op(std::int64_t, Var, Var);               \
+  template Var TapeOf<T>::add(Var, Var);                                   \
+  template Var TapeOf<T>::sub(Var, Var);                                   \
+  template Var TapeOf<T>::mul(Var, Var);                                   \
+  template Var TapeOf<T>::div(Var, Var);                                   \
+  template Var TapeOf<T>::elementwise(Op, std::int64_t, Var, T, T);        \
+  template Var TapeOf<T>::neg(Var);                                        \
+  template Var TapeOf<T>::exp(Var);                                        \
+  template Var TapeOf<T>::log(Var);                                        \
+  template Var TapeOf<T>::tanh(Var);                                       \
+  template Var TapeOf<T>::relu(Var);                                       \
+  template Var TapeOf<T>::sigmoid(Var);                                    \
+  template Var TapeOf<T>::softplus(Var);                                   \
+  template Var TapeOf<T>::mish(Var);                                       \
+  template Var TapeOf<T>::square(Var);                                     \
+  template Var TapeOf<T>::clamp(Var, T, T);                                \
+  template Var TapeOf<T>::add_scalar(Var, T);                              \
+  template Var TapeOf<T>::mul_scalar(Var, T);                              \
+  template Var TapeOf<T>::matmul(Var, Var, Trans, Trans);                  \
+  template Var TapeOf<T>::linear(Var, Var, Var);                           \
+  template Var TapeOf<T>::transpose(Var);                                  \
+  template Var TapeOf<T>::reshape(Var, Shape);                             \
+  template Var TapeOf<T>::broadcast(Var, Shape);                           \
+  template Var TapeOf<T>::sum(Var, int);                                   \
+  template Var TapeOf<T>::mean(Var, int);                                  \
+  template Var TapeOf<T>::concat(std::span<const Var>, int);               \
+  template Var TapeOf<T>::concat(std::initializer_list<Var>, int);         \
+  template Var TapeOf<T>::slice(Var, int, std::int64_t, std::int64_t);     \
+  template Var TapeOf<T>::gather_rows(Var, std::span<const std::int64_t>); \
+  template Var TapeOf<T>::gather_last(Var, std::span<const std::int64_t>); \
   template Var TapeOf<T>::log_softmax(Var);
 
 MIMIC_AUTODIFF_OPS(float)

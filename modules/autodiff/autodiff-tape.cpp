@@ -138,8 +138,8 @@ Var TapeOf<T>::leaf(View<const T> value) {
 template <class T>
 void TapeOf<T>::backward(Var loss) {
   const Node& ln = node(loss);
-  tensor::check_shapes(ln.shape.numel() == 1, "Tape::backward", "loss must have one element (loss, expected)",
-                       ln.shape, Shape{});
+  tensor::check_shapes(ln.shape.numel() == 1, "Tape::backward", "loss must have one element (loss, expected)", ln.shape,
+                       Shape{});
   core::check(!backward_done_, "Tape::backward: already run on this graph (rewind() and rebuild first)");
   backward_done_ = true;
   const std::size_t last = std::size_t(loss.index);
@@ -171,8 +171,8 @@ View<const T> TapeOf<T>::value(Var v) const {
 template <class T>
 T TapeOf<T>::item(Var v) const {
   const Node& n = node(v);
-  tensor::check_shapes(n.shape.numel() == 1, "Tape::item", "value must have one element (value, expected)",
-                       n.shape, Shape{});
+  tensor::check_shapes(n.shape.numel() == 1, "Tape::item", "value must have one element (value, expected)", n.shape,
+                       Shape{});
   return n.value[0];
 }
 

@@ -164,9 +164,30 @@ class TapeOf {
 
  private:
   enum class Op : std::uint8_t {
-    input, param, leaf, binary, unary, clamp, add_scalar, mul_scalar, matmul, linear, transpose, reshape,
-    broadcast_leading, broadcast_axis, sum, mean, concat, slice, gather_rows, gather_last, log_softmax, conv1d,
-    conv_transpose1d, group_norm
+    input,
+    param,
+    leaf,
+    binary,
+    unary,
+    clamp,
+    add_scalar,
+    mul_scalar,
+    matmul,
+    linear,
+    transpose,
+    reshape,
+    broadcast_leading,
+    broadcast_axis,
+    sum,
+    mean,
+    concat,
+    slice,
+    gather_rows,
+    gather_last,
+    log_softmax,
+    conv1d,
+    conv_transpose1d,
+    group_norm
   };
   struct Node {
     Op op = Op::input;

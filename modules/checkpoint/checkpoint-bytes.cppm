@@ -50,12 +50,36 @@ class ByteWriter {
 class ByteReader {
  public:
   explicit ByteReader(std::span<const std::byte> bytes) : bytes_(bytes) {}
-  std::uint8_t get_u8() { std::uint8_t v = 0; get_raw(&v, 1); return v; }
-  std::uint16_t get_u16() { std::uint16_t v = 0; get_raw(&v, 2); return v; }
-  std::uint32_t get_u32() { std::uint32_t v = 0; get_raw(&v, 4); return v; }
-  std::uint64_t get_u64() { std::uint64_t v = 0; get_raw(&v, 8); return v; }
-  std::int64_t get_i64() { std::int64_t v = 0; get_raw(&v, 8); return v; }
-  double get_f64() { double v = 0; get_raw(&v, 8); return v; }
+  std::uint8_t get_u8() {
+    std::uint8_t v = 0;
+    get_raw(&v, 1);
+    return v;
+  }
+  std::uint16_t get_u16() {
+    std::uint16_t v = 0;
+    get_raw(&v, 2);
+    return v;
+  }
+  std::uint32_t get_u32() {
+    std::uint32_t v = 0;
+    get_raw(&v, 4);
+    return v;
+  }
+  std::uint64_t get_u64() {
+    std::uint64_t v = 0;
+    get_raw(&v, 8);
+    return v;
+  }
+  std::int64_t get_i64() {
+    std::int64_t v = 0;
+    get_raw(&v, 8);
+    return v;
+  }
+  double get_f64() {
+    double v = 0;
+    get_raw(&v, 8);
+    return v;
+  }
   /// u32 length then bytes; fails when the length exceeds `max_len` or the remaining bytes.
   std::string get_string(std::size_t max_len) {
     const std::uint32_t n = get_u32();

@@ -1,15 +1,15 @@
 module;
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+#include <atomic>
 #include <cerrno>
 #include <cstddef>
 #include <cstdio>
 #include <cstring>
-#include <fcntl.h>
 #include <span>
 #include <string>
-#include <sys/stat.h>
-#include <unistd.h>
 #include <vector>
-#include <atomic>
 module mimic.checkpoint;
 
 import mimic.core;
@@ -116,7 +116,7 @@ core::Expected<std::vector<std::byte>> read_file_bytes(const std::string& path) 
     const auto code = errno == ENOENT ? core::ErrorCode::not_found : core::ErrorCode::io;
     return core::make_error(code, std::string("cannot open: ") + std::strerror(errno));
   }
-  struct stat st {};
+  struct stat st{};
   if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
     ::close(fd);
     return core::make_error(core::ErrorCode::io, "not a regular file");

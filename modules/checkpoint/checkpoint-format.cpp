@@ -1,4 +1,5 @@
 module;
+#include <zlib.h>
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
@@ -12,7 +13,6 @@ module;
 #include <string_view>
 #include <utility>
 #include <vector>
-#include <zlib.h>
 module mimic.checkpoint;
 
 import mimic.core;
@@ -52,14 +52,22 @@ enum SectionKind : std::uint32_t {
 
 std::string section_name(std::uint32_t kind) {
   switch (kind) {
-    case kParameters: return "parameters";
-    case kOptimizerTensors: return "optimizer tensors";
-    case kOptimizerCounters: return "optimizer counters";
-    case kRngStates: return "rng states";
-    case kNormalization: return "normalization";
-    case kArchitecture: return "architecture";
-    case kMetadata: return "metadata";
-    default: return "kind " + std::to_string(kind);
+    case kParameters:
+      return "parameters";
+    case kOptimizerTensors:
+      return "optimizer tensors";
+    case kOptimizerCounters:
+      return "optimizer counters";
+    case kRngStates:
+      return "rng states";
+    case kNormalization:
+      return "normalization";
+    case kArchitecture:
+      return "architecture";
+    case kMetadata:
+      return "metadata";
+    default:
+      return "kind " + std::to_string(kind);
   }
 }
 
@@ -82,15 +90,16 @@ core::Expected<void> check_tensors(std::span<const NamedTensor> tensors, std::st
   std::set<std::string_view> names;
   for (const auto& t : tensors) {
     if (t.name.empty() || t.name.size() > kMaxName)
-      return core::make_error(core::ErrorCode::invalid_argument, std::string(section) + ": tensor name must be 1.." +
-                                                                     std::to_string(kMaxName) + " bytes");
+      return core::make_error(core::ErrorCode::invalid_argument,
+                              std::string(section) + ": tensor name must be 1.." + std::to_string(kMaxName) + " bytes");
     if (!names.insert(t.name).second)
       return core::make_error(core::ErrorCode::invalid_argument,
                               std::string(section) + ": duplicate tensor name '" + t.name + "'");
     if (t.shape.size() > kMaxRank)
       return core::make_error(core::ErrorCode::invalid_argument, "tensor '" + t.name + "' has rank > 16");
     for (auto d : t.shape)
-      if (d < 0) return core::make_error(core::ErrorCode::invalid_argument, "tensor '" + t.name + "' has a negative dimension");
+      if (d < 0)
+        return core::make_error(core::ErrorCode::invalid_argument, "tensor '" + t.name + "' has a negative dimension");
     if (t.data.size() != static_cast<std::size_t>(t.numel()) * dtype_size(t.dtype))
       return core::make_error(core::ErrorCode::invalid_argument,
                               "tensor '" + t.name + "': " + std::to_string(t.data.size()) + " data bytes for shape " +
@@ -193,8 +202,9 @@ core::Expected<void> decode_section(std::uint32_t kind, std::span<const std::byt
     case kNormalization: {
       auto tensors = get_tensors(r, name);
       if (!tensors) return tensors.error();
-      auto& dst = kind == kParameters ? out.parameters
-                  : kind == kOptimizerTensors ? out.optimizer.tensors : out.normalization;
+      auto& dst = kind == kParameters         ? out.parameters
+                  : kind == kOptimizerTensors ? out.optimizer.tensors
+                                              : out.normalization;
       dst = std::move(*tensors);
       break;
     }
@@ -343,7 +353,8 @@ core::Expected<Checkpoint> decode_checkpoint(std::span<const std::byte> bytes) {
   Checkpoint out;
   std::set<std::uint32_t> seen;
   for (std::uint32_t i = 0; i < n_sections; ++i) {
-    if (r.remaining() < kSectionHeaderSize) return corrupt("truncated: section " + std::to_string(i) + " header is cut short");
+    if (r.remaining() < kSectionHeaderSize)
+      return corrupt("truncated: section " + std::to_string(i) + " header is cut short");
     const auto head = bytes.subspan(r.position(), 16);
     const std::uint32_t kind = r.get_u32();
     const std::uint32_t reserved0 = r.get_u32();

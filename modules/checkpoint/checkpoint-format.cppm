@@ -24,12 +24,12 @@ struct OptimizerState {
 
 /// Everything needed to resume training bitwise or to run a policy: see modules/checkpoint/FORMAT.md.
 struct Checkpoint {
-  std::vector<NamedTensor> parameters;              // (n_params) model parameters, names unique
-  OptimizerState optimizer;                         // empty for inference-only checkpoints
+  std::vector<NamedTensor> parameters;               // (n_params) model parameters, names unique
+  OptimizerState optimizer;                          // empty for inference-only checkpoints
   std::map<std::string, core::RngState> rng_states;  // e.g. "train", "eval", "env"
-  std::vector<NamedTensor> normalization;           // e.g. "obs.mean", "obs.std", "action.min"
-  std::string architecture;                         // JSON text describing the model
-  std::map<std::string, std::string> metadata;      // free-form: "algo", "env", "step", ...
+  std::vector<NamedTensor> normalization;            // e.g. "obs.mean", "obs.std", "action.min"
+  std::string architecture;                          // JSON text describing the model
+  std::map<std::string, std::string> metadata;       // free-form: "algo", "env", "step", ...
 };
 
 /// Bitwise equality of every section (RNG states field by field).

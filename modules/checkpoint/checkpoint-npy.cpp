@@ -21,10 +21,14 @@ core::Error bad(std::string what) { return core::make_error(core::ErrorCode::cor
 
 std::string_view npy_descr(DType dtype) {
   switch (dtype) {
-    case DType::f32: return "<f4";
-    case DType::f64: return "<f8";
-    case DType::i64: return "<i8";
-    case DType::u8: return "|u1";
+    case DType::f32:
+      return "<f4";
+    case DType::f64:
+      return "<f8";
+    case DType::i64:
+      return "<i8";
+    case DType::u8:
+      return "|u1";
   }
   return "";
 }
@@ -58,9 +62,14 @@ class HeaderParser {
         if (!string_literal(h.descr)) return bad("npy header: descr is not a string");
         h.has_descr = true;
       } else if (key == "fortran_order") {
-        if (s_.substr(pos_, 4) == "True") { h.fortran_order = true; pos_ += 4; }
-        else if (s_.substr(pos_, 5) == "False") { h.fortran_order = false; pos_ += 5; }
-        else return bad("npy header: fortran_order is not True/False");
+        if (s_.substr(pos_, 4) == "True") {
+          h.fortran_order = true;
+          pos_ += 4;
+        } else if (s_.substr(pos_, 5) == "False") {
+          h.fortran_order = false;
+          pos_ += 5;
+        } else
+          return bad("npy header: fortran_order is not True/False");
         h.has_order = true;
       } else if (key == "shape") {
         if (!shape_tuple(h.shape)) return bad("npy header: shape is not a tuple of integers");
@@ -79,9 +88,14 @@ class HeaderParser {
   }
 
  private:
-  void skip() { while (pos_ < s_.size() && std::isspace(static_cast<unsigned char>(s_[pos_]))) ++pos_; }
+  void skip() {
+    while (pos_ < s_.size() && std::isspace(static_cast<unsigned char>(s_[pos_]))) ++pos_;
+  }
   bool eat(char c) {
-    if (pos_ < s_.size() && s_[pos_] == c) { ++pos_; return true; }
+    if (pos_ < s_.size() && s_[pos_] == c) {
+      ++pos_;
+      return true;
+    }
     return false;
   }
   bool string_literal(std::string& out) {
@@ -144,13 +158,18 @@ std::vector<std::byte> encode_npy(const NamedTensor& tensor) {
 core::Expected<NamedTensor> decode_npy(std::span<const std::byte> bytes, std::string name) {
   detail::ByteReader r(bytes);
   const auto magic = r.get_span(6);
-  if (!r.ok() || std::memcmp(magic.data(), "\x93NUMPY", 6) != 0) return bad("'" + name + "' is not a .npy array (bad magic)");
+  if (!r.ok() || std::memcmp(magic.data(), "\x93NUMPY", 6) != 0)
+    return bad("'" + name + "' is not a .npy array (bad magic)");
   const std::uint8_t major = r.get_u8();
   (void)r.get_u8();
   std::uint32_t header_len = 0;
-  if (major == 1) header_len = r.get_u16();
-  else if (major == 2 || major == 3) header_len = r.get_u32();
-  else return core::make_error(core::ErrorCode::version, "'" + name + "': npy format version " + std::to_string(major) + " is not supported");
+  if (major == 1)
+    header_len = r.get_u16();
+  else if (major == 2 || major == 3)
+    header_len = r.get_u32();
+  else
+    return core::make_error(core::ErrorCode::version,
+                            "'" + name + "': npy format version " + std::to_string(major) + " is not supported");
   const auto text = r.get_span(header_len);
   if (!r.ok()) return bad("'" + name + "': npy header is cut short");
   auto header = HeaderParser(std::string_view(reinterpret_cast<const char*>(text.data()), text.size())).parse();
@@ -160,12 +179,24 @@ core::Expected<NamedTensor> decode_npy(std::span<const std::byte> bytes, std::st
   const std::string& d = header->descr;
   DType dtype = DType::f32;
   std::size_t item = 0;
-  if (d == "<f4") { dtype = DType::f32; item = 4; }
-  else if (d == "<f8") { dtype = DType::f64; item = 8; }
-  else if (d == "<i8") { dtype = DType::i64; item = 8; }
-  else if (d == "<i4") { dtype = DType::i64; item = 4; }
-  else if (d == "|u1" || d == "<u1" || d == "|b1") { dtype = DType::u8; item = 1; }
-  else return core::make_error(core::ErrorCode::unsupported, "'" + name + "': dtype '" + d + "' is not supported (want <f4, <f8, <i8, <i4, |u1 or |b1)");
+  if (d == "<f4") {
+    dtype = DType::f32;
+    item = 4;
+  } else if (d == "<f8") {
+    dtype = DType::f64;
+    item = 8;
+  } else if (d == "<i8") {
+    dtype = DType::i64;
+    item = 8;
+  } else if (d == "<i4") {
+    dtype = DType::i64;
+    item = 4;
+  } else if (d == "|u1" || d == "<u1" || d == "|b1") {
+    dtype = DType::u8;
+    item = 1;
+  } else
+    return core::make_error(core::ErrorCode::unsupported,
+                            "'" + name + "': dtype '" + d + "' is not supported (want <f4, <f8, <i8, <i4, |u1 or |b1)");
   std::uint64_t numel = 1;
   for (auto dim : header->shape) {
     if (dim != 0 && numel > std::numeric_limits<std::uint64_t>::max() / 8 / static_cast<std::uint64_t>(dim))
@@ -173,8 +204,8 @@ core::Expected<NamedTensor> decode_npy(std::span<const std::byte> bytes, std::st
     numel *= static_cast<std::uint64_t>(dim);
   }
   if (numel * item != r.remaining())
-    return bad("'" + name + "': shape " + shape_string(header->shape) + " of " + d + " needs " + std::to_string(numel * item) +
-               " bytes, the file holds " + std::to_string(r.remaining()));
+    return bad("'" + name + "': shape " + shape_string(header->shape) + " of " + d + " needs " +
+               std::to_string(numel * item) + " bytes, the file holds " + std::to_string(r.remaining()));
   const auto payload = r.get_span(r.remaining());
   NamedTensor t;
   t.name = std::move(name);

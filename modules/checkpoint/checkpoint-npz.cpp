@@ -1,4 +1,5 @@
 module;
+#include <zip.h>
 #include <cstddef>
 #include <cstdint>
 #include <cstdio>
@@ -6,7 +7,6 @@ module;
 #include <span>
 #include <string>
 #include <vector>
-#include <zip.h>
 module mimic.checkpoint;
 
 import mimic.core;

@@ -24,10 +24,14 @@ constexpr std::uint64_t kMaxHeader = 100'000'000;  // the reference implementati
 
 const char* st_dtype(DType dtype) {
   switch (dtype) {
-    case DType::f32: return "F32";
-    case DType::f64: return "F64";
-    case DType::i64: return "I64";
-    case DType::u8: return "U8";
+    case DType::f32:
+      return "F32";
+    case DType::f64:
+      return "F64";
+    case DType::i64:
+      return "I64";
+    case DType::u8:
+      return "U8";
   }
   return "";
 }
@@ -43,9 +47,11 @@ core::Expected<void> write_safetensors(const std::string& path, std::span<const 
   std::uint64_t offset = 0;
   for (const auto& t : tensors) {
     if (t.name.empty() || t.name == "__metadata__" || header.contains(t.name))
-      return core::make_error(core::ErrorCode::invalid_argument, "empty, reserved or duplicate tensor name '" + t.name + "'")
+      return core::make_error(core::ErrorCode::invalid_argument,
+                              "empty, reserved or duplicate tensor name '" + t.name + "'")
           .with_context(path);
-    header[t.name] = {{"dtype", st_dtype(t.dtype)}, {"shape", t.shape}, {"data_offsets", {offset, offset + t.data.size()}}};
+    header[t.name] = {
+        {"dtype", st_dtype(t.dtype)}, {"shape", t.shape}, {"data_offsets", {offset, offset + t.data.size()}}};
     offset += t.data.size();
   }
   std::string text = header.dump();
@@ -90,16 +96,23 @@ core::Expected<std::vector<NamedTensor>> read_safetensors(const std::string& pat
     NamedTensor t;
     t.name = name;
     const std::string dt = entry["dtype"].get<std::string>();
-    if (dt == "F32") t.dtype = DType::f32;
-    else if (dt == "F64") t.dtype = DType::f64;
-    else if (dt == "I64") t.dtype = DType::i64;
-    else if (dt == "U8" || dt == "BOOL") t.dtype = DType::u8;
-    else return core::make_error(core::ErrorCode::unsupported, "entry '" + name + "': dtype " + dt + " is not supported").with_context(path);
+    if (dt == "F32")
+      t.dtype = DType::f32;
+    else if (dt == "F64")
+      t.dtype = DType::f64;
+    else if (dt == "I64")
+      t.dtype = DType::i64;
+    else if (dt == "U8" || dt == "BOOL")
+      t.dtype = DType::u8;
+    else
+      return core::make_error(core::ErrorCode::unsupported, "entry '" + name + "': dtype " + dt + " is not supported")
+          .with_context(path);
     std::uint64_t numel = 1;
     for (const auto& d : entry["shape"]) {
       if (!d.is_number_unsigned()) return bad("entry '" + name + "': bad shape").with_context(path);
       const auto v = d.get<std::uint64_t>();
-      if (v != 0 && numel > buffer.size() / v + 1) return bad("entry '" + name + "': shape exceeds the file").with_context(path);
+      if (v != 0 && numel > buffer.size() / v + 1)
+        return bad("entry '" + name + "': shape exceeds the file").with_context(path);
       numel *= v;
       t.shape.push_back(static_cast<std::int64_t>(v));
     }
@@ -109,7 +122,8 @@ core::Expected<std::vector<NamedTensor>> read_safetensors(const std::string& pat
     const auto begin = offs[0].get<std::uint64_t>(), end = offs[1].get<std::uint64_t>();
     if (begin > end || end > buffer.size() || end - begin != numel * dtype_size(t.dtype))
       return bad("entry '" + name + "': data_offsets [" + std::to_string(begin) + ", " + std::to_string(end) +
-                 ") do not fit shape " + shape_string(t.shape) + " in a " + std::to_string(buffer.size()) + "-byte buffer")
+                 ") do not fit shape " + shape_string(t.shape) + " in a " + std::to_string(buffer.size()) +
+                 "-byte buffer")
           .with_context(path);
     const auto data = buffer.subspan(begin, end - begin);
     t.data.assign(data.begin(), data.end());
@@ -120,7 +134,8 @@ core::Expected<std::vector<NamedTensor>> read_safetensors(const std::string& pat
   std::sort(ranges.begin(), ranges.end());
   std::uint64_t expect = 0;
   for (const auto& [b, e] : ranges) {
-    if (b != expect) return bad("tensor data overlaps or leaves a hole at byte " + std::to_string(expect)).with_context(path);
+    if (b != expect)
+      return bad("tensor data overlaps or leaves a hole at byte " + std::to_string(expect)).with_context(path);
     expect = e;
   }
   if (expect != buffer.size())

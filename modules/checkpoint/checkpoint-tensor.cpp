@@ -16,20 +16,28 @@ namespace mimic::checkpoint {
 
 std::size_t dtype_size(DType dtype) {
   switch (dtype) {
-    case DType::f32: return 4;
-    case DType::f64: return 8;
-    case DType::i64: return 8;
-    case DType::u8: return 1;
+    case DType::f32:
+      return 4;
+    case DType::f64:
+      return 8;
+    case DType::i64:
+      return 8;
+    case DType::u8:
+      return 1;
   }
   core::fail("dtype_size: invalid dtype");
 }
 
 std::string_view dtype_name(DType dtype) {
   switch (dtype) {
-    case DType::f32: return "f32";
-    case DType::f64: return "f64";
-    case DType::i64: return "i64";
-    case DType::u8: return "u8";
+    case DType::f32:
+      return "f32";
+    case DType::f64:
+      return "f64";
+    case DType::i64:
+      return "i64";
+    case DType::u8:
+      return "u8";
   }
   return "invalid";
 }
@@ -135,10 +143,18 @@ std::span<const std::uint8_t> NamedTensor::u8() const {
 std::vector<double> NamedTensor::to_f64() const {
   std::vector<double> out;
   switch (dtype) {
-    case DType::f32: for (float v : f32()) out.push_back(v); break;
-    case DType::f64: out.assign(f64().begin(), f64().end()); break;
-    case DType::i64: for (std::int64_t v : i64()) out.push_back(static_cast<double>(v)); break;
-    case DType::u8: for (std::uint8_t v : u8()) out.push_back(v); break;
+    case DType::f32:
+      for (float v : f32()) out.push_back(v);
+      break;
+    case DType::f64:
+      out.assign(f64().begin(), f64().end());
+      break;
+    case DType::i64:
+      for (std::int64_t v : i64()) out.push_back(static_cast<double>(v));
+      break;
+    case DType::u8:
+      for (std::uint8_t v : u8()) out.push_back(v);
+      break;
   }
   return out;
 }

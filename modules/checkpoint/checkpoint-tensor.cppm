@@ -33,7 +33,7 @@ std::int64_t shape_numel(std::span<const std::int64_t> shape);
 /// and every .npz/.safetensors member is made of. Generic on purpose: ParamSet slabs, optimiser
 /// moments and normalisation statistics all travel as NamedTensors.
 struct NamedTensor {
-  std::string name;                 // unique within its section, e.g. "trunk.0.weight"
+  std::string name;  // unique within its section, e.g. "trunk.0.weight"
   DType dtype = DType::f32;
   std::vector<std::int64_t> shape;  // (rank); empty = scalar
   std::vector<std::byte> data;      // (numel * dtype_size) bytes, row-major, little-endian
@@ -43,8 +43,7 @@ struct NamedTensor {
   /// A float64 tensor holding a copy of `values`; aborts on a size mismatch.
   static NamedTensor from_f64(std::string name, std::vector<std::int64_t> shape, std::span<const double> values);
   /// An int64 tensor holding a copy of `values`; aborts on a size mismatch.
-  static NamedTensor from_i64(std::string name, std::vector<std::int64_t> shape,
-                              std::span<const std::int64_t> values);
+  static NamedTensor from_i64(std::string name, std::vector<std::int64_t> shape, std::span<const std::int64_t> values);
   /// A uint8 tensor holding a copy of `values`; aborts on a size mismatch.
   static NamedTensor from_u8(std::string name, std::vector<std::int64_t> shape, std::span<const std::uint8_t> values);
   /// A zero-filled tensor of the given dtype and shape.

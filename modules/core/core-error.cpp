@@ -9,14 +9,22 @@ namespace mimic::core {
 
 std::string_view error_code_name(ErrorCode code) {
   switch (code) {
-    case ErrorCode::invalid_argument: return "invalid_argument";
-    case ErrorCode::not_found: return "not_found";
-    case ErrorCode::io: return "io";
-    case ErrorCode::corrupt: return "corrupt";
-    case ErrorCode::version: return "version";
-    case ErrorCode::mismatch: return "mismatch";
-    case ErrorCode::numeric: return "numeric";
-    case ErrorCode::unsupported: return "unsupported";
+    case ErrorCode::invalid_argument:
+      return "invalid_argument";
+    case ErrorCode::not_found:
+      return "not_found";
+    case ErrorCode::io:
+      return "io";
+    case ErrorCode::corrupt:
+      return "corrupt";
+    case ErrorCode::version:
+      return "version";
+    case ErrorCode::mismatch:
+      return "mismatch";
+    case ErrorCode::numeric:
+      return "numeric";
+    case ErrorCode::unsupported:
+      return "unsupported";
   }
   return "unknown";
 }
@@ -37,9 +45,7 @@ std::string Error::describe() const {
   return line;
 }
 
-Error make_error(ErrorCode code, std::string message) {
-  return Error{code, std::move(message), {}};
-}
+Error make_error(ErrorCode code, std::string message) { return Error{code, std::move(message), {}}; }
 
 void abort_expected_access(bool wanted_value, const Error* held) {
   if (wanted_value && held != nullptr) {

@@ -51,11 +51,20 @@ class [[nodiscard]] Expected {
   /// True when a value is held.
   explicit operator bool() const { return has_value(); }
   /// The value; aborts if an error is held.
-  T& value() & { require_value(); return std::get<0>(state_); }
+  T& value() & {
+    require_value();
+    return std::get<0>(state_);
+  }
   /// The value; aborts if an error is held.
-  const T& value() const& { require_value(); return std::get<0>(state_); }
+  const T& value() const& {
+    require_value();
+    return std::get<0>(state_);
+  }
   /// The value, moved out; aborts if an error is held.
-  T&& value() && { require_value(); return std::move(std::get<0>(state_)); }
+  T&& value() && {
+    require_value();
+    return std::move(std::get<0>(state_));
+  }
   /// Dereferences to the value.
   T& operator*() & { return value(); }
   /// Dereferences to the value.

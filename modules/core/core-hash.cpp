@@ -19,9 +19,7 @@ void Hasher::update(std::span<const float> values) { update(std::as_bytes(values
 
 void Hasher::update(std::span<const double> values) { update(std::as_bytes(values)); }
 
-void Hasher::update(std::string_view text) {
-  update(std::as_bytes(std::span<const char>(text.data(), text.size())));
-}
+void Hasher::update(std::string_view text) { update(std::as_bytes(std::span<const char>(text.data(), text.size()))); }
 
 std::uint64_t hash_bytes(std::span<const std::byte> bytes) {
   Hasher hasher;

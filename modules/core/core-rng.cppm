@@ -7,12 +7,12 @@ export namespace mimic::core {
 
 /// The complete state of an Rng: plain data, so it can be saved in a checkpoint and restored.
 struct RngState {
-  std::uint64_t seed = 0;     // Philox key
-  std::uint64_t stream = 0;   // upper half of the Philox counter: one independent stream per id
-  std::uint64_t counter = 0;  // lower half of the Philox counter: blocks drawn so far
+  std::uint64_t seed = 0;                 // Philox key
+  std::uint64_t stream = 0;               // upper half of the Philox counter: one independent stream per id
+  std::uint64_t counter = 0;              // lower half of the Philox counter: blocks drawn so far
   std::uint32_t block[4] = {0, 0, 0, 0};  // the current output block
-  std::uint32_t used = 4;                  // words of `block` already consumed (4 = empty)
-  std::uint32_t has_spare = 0;             // 1 when `spare` holds the second Box-Muller normal
+  std::uint32_t used = 4;                 // words of `block` already consumed (4 = empty)
+  std::uint32_t has_spare = 0;            // 1 when `spare` holds the second Box-Muller normal
   double spare = 0.0;
 };
 

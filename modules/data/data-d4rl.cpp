@@ -55,7 +55,8 @@ void append_rows(std::vector<double>& out, const std::vector<double>& in, std::i
   out.insert(out.end(), in.begin() + from * dim, in.begin() + to * dim);
 }
 
-void append_rows(std::vector<std::uint8_t>& out, const std::vector<std::uint8_t>& in, std::int64_t from, std::int64_t to) {
+void append_rows(std::vector<std::uint8_t>& out, const std::vector<std::uint8_t>& in, std::int64_t from,
+                 std::int64_t to) {
   out.insert(out.end(), in.begin() + from, in.begin() + to);
 }
 
@@ -158,8 +159,10 @@ void d4rl_to_gymnasium_frame(Dataset& ds, std::int64_t map_rows, std::int64_t ma
     for (auto& [key, c] : e.infos) {
       if (c.dim != 2) continue;
       for (std::size_t r = 0; r + 2 <= c.values.size(); r += 2) {
-        if (key == "qpos" || key == "goal") position(&c.values[r]);
-        else if (key == "qvel") velocity(&c.values[r]);
+        if (key == "qpos" || key == "goal")
+          position(&c.values[r]);
+        else if (key == "qvel")
+          velocity(&c.values[r]);
       }
     }
   }

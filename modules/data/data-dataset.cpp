@@ -47,7 +47,8 @@ core::Expected<void> validate(const Dataset& d) {
     if (static_cast<std::int64_t>(ep.actions.size()) != n * m.act_dim)
       return bad(e, "actions " + count(ep.actions.size(), n, m.act_dim));
     if (static_cast<std::int64_t>(ep.terminations.size()) != n)
-      return bad(e, "terminations has " + std::to_string(ep.terminations.size()) + " rows, rewards " + std::to_string(n));
+      return bad(e,
+                 "terminations has " + std::to_string(ep.terminations.size()) + " rows, rewards " + std::to_string(n));
     if (static_cast<std::int64_t>(ep.truncations.size()) != n)
       return bad(e, "truncations has " + std::to_string(ep.truncations.size()) + " rows, rewards " + std::to_string(n));
     if (!ep.success.empty() && static_cast<std::int64_t>(ep.success.size()) != n + 1 &&
@@ -55,7 +56,8 @@ core::Expected<void> validate(const Dataset& d) {
       return bad(e, "infos/success has " + std::to_string(ep.success.size()) + " rows, expected " +
                         std::to_string(n + 1) + " or " + std::to_string(n));
     for (const auto& [name, col] : ep.infos) {
-      if (col.dim <= 0 || (col.flat && col.dim != 1) || static_cast<std::int64_t>(col.values.size()) != col.rows * col.dim)
+      if (col.dim <= 0 || (col.flat && col.dim != 1) ||
+          static_cast<std::int64_t>(col.values.size()) != col.rows * col.dim)
         return bad(e, "infos/" + name + " " + count(col.values.size(), col.rows, col.dim));
     }
   }

@@ -20,9 +20,9 @@ enum class Scalar : std::uint8_t {
 
 /// A numeric per-episode info column (Minari `infos/<name>`), e.g. goal, qpos, qvel.
 struct InfoColumn {
-  std::int64_t rows = 0;      // n_steps + 1 (Minari) or n_steps
-  std::int64_t dim = 1;       // values per row
-  bool flat = false;          // stored 1-d (rows,) instead of (rows, dim); needs dim == 1
+  std::int64_t rows = 0;  // n_steps + 1 (Minari) or n_steps
+  std::int64_t dim = 1;   // values per row
+  bool flat = false;      // stored 1-d (rows,) instead of (rows, dim); needs dim == 1
   Scalar dtype = Scalar::f64;
   std::vector<double> values;  // (rows x dim)
 };
@@ -30,10 +30,10 @@ struct InfoColumn {
 /// One demonstration episode of n_steps transitions.
 struct Episode {
   std::int64_t id = 0;
-  std::optional<std::int64_t> seed;           // the reset seed, when the episode began with one
-  std::vector<double> observations;           // ((n_steps + 1) x obs_dim); (n_steps x obs_dim) when !Dataset::final_observation
-  std::vector<double> actions;                // (n_steps x act_dim)
-  std::vector<double> rewards;                // (n_steps)
+  std::optional<std::int64_t> seed;  // the reset seed, when the episode began with one
+  std::vector<double> observations;  // ((n_steps + 1) x obs_dim); (n_steps x obs_dim) when !Dataset::final_observation
+  std::vector<double> actions;       // (n_steps x act_dim)
+  std::vector<double> rewards;       // (n_steps)
   std::vector<std::uint8_t> terminations;     // (n_steps) 0/1
   std::vector<std::uint8_t> truncations;      // (n_steps) 0/1
   std::vector<std::uint8_t> success;          // (n_steps + 1) reset info then one per step, or empty
@@ -52,18 +52,18 @@ struct ObsKey {
 
 /// Dataset-level description (Minari root attributes / metadata.json).
 struct Metadata {
-  std::string env_name;                 // mimic env id, e.g. "reacher-v4"
-  std::string dataset_id;               // Minari id, e.g. "mimic/reacher-v4/expert-v0"
-  std::string algorithm;                // expert or algorithm that produced the data
-  std::string source;                   // "mimic collect", "minari", "d4rl", "npz", ...
+  std::string env_name;    // mimic env id, e.g. "reacher-v4"
+  std::string dataset_id;  // Minari id, e.g. "mimic/reacher-v4/expert-v0"
+  std::string algorithm;   // expert or algorithm that produced the data
+  std::string source;      // "mimic collect", "minari", "d4rl", "npz", ...
   std::int64_t obs_dim = 0;
   std::int64_t act_dim = 0;
-  std::optional<std::int64_t> seed;     // the collection seed
-  Scalar obs_dtype = Scalar::f64;       // file dtype of observations
-  Scalar action_dtype = Scalar::f32;    // file dtype of actions
-  std::vector<double> action_low;       // (act_dim) or empty = unbounded
-  std::vector<double> action_high;      // (act_dim) or empty = unbounded
-  std::vector<ObsKey> obs_keys;         // dict-observation layout; empty = one flat array
+  std::optional<std::int64_t> seed;          // the collection seed
+  Scalar obs_dtype = Scalar::f64;            // file dtype of observations
+  Scalar action_dtype = Scalar::f32;         // file dtype of actions
+  std::vector<double> action_low;            // (act_dim) or empty = unbounded
+  std::vector<double> action_high;           // (act_dim) or empty = unbounded
+  std::vector<ObsKey> obs_keys;              // dict-observation layout; empty = one flat array
   std::map<std::string, std::string> extra;  // any other attribute / metadata field, as text
 };
 
@@ -87,8 +87,8 @@ struct Pairs {
   std::int64_t n = 0;
   std::int64_t obs_dim = 0;
   std::int64_t act_dim = 0;
-  std::vector<float> obs;                 // (n x obs_dim)
-  std::vector<float> actions;             // (n x act_dim)
+  std::vector<float> obs;                  // (n x obs_dim)
+  std::vector<float> actions;              // (n x act_dim)
   std::vector<std::int64_t> episode_ends;  // (n_episodes) exclusive end row of each episode
 };
 

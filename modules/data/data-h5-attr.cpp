@@ -1,6 +1,6 @@
 module;
-#include <cstdint>
 #include <hdf5.h>
+#include <cstdint>
 #include <string>
 #include <vector>
 module mimic.data;
@@ -60,10 +60,14 @@ char attribute_class(hid_t obj, const std::string& name) {
   if (!a) return '?';
   Handle type(H5Aget_type(a->id()), H5Tclose);
   switch (H5Tget_class(type.id())) {
-    case H5T_STRING: return 's';
-    case H5T_INTEGER: return 'i';
-    case H5T_FLOAT: return 'f';
-    default: return '?';
+    case H5T_STRING:
+      return 's';
+    case H5T_INTEGER:
+      return 'i';
+    case H5T_FLOAT:
+      return 'f';
+    default:
+      return '?';
   }
 }
 

@@ -1,9 +1,9 @@
 module;
+#include <hdf5.h>
 #include <algorithm>
 #include <cstdint>
 #include <cstring>
 #include <filesystem>
-#include <hdf5.h>
 #include <string>
 #include <system_error>
 #include <vector>
@@ -19,14 +19,22 @@ namespace {
 std::string type_description(hid_t type) {
   const std::size_t size = H5Tget_size(type);
   switch (H5Tget_class(type)) {
-    case H5T_INTEGER: return "integer of " + std::to_string(size) + " bytes";
-    case H5T_FLOAT: return "float of " + std::to_string(size) + " bytes";
-    case H5T_STRING: return "string";
-    case H5T_ENUM: return "enum";
-    case H5T_COMPOUND: return "compound";
-    case H5T_VLEN: return "variable-length sequence";
-    case H5T_ARRAY: return "array type";
-    default: return "unsupported type";
+    case H5T_INTEGER:
+      return "integer of " + std::to_string(size) + " bytes";
+    case H5T_FLOAT:
+      return "float of " + std::to_string(size) + " bytes";
+    case H5T_STRING:
+      return "string";
+    case H5T_ENUM:
+      return "enum";
+    case H5T_COMPOUND:
+      return "compound";
+    case H5T_VLEN:
+      return "variable-length sequence";
+    case H5T_ARRAY:
+      return "array type";
+    default:
+      return "unsupported type";
   }
 }
 
@@ -48,7 +56,8 @@ core::Expected<Opened> open_dataset(hid_t loc, const std::string& name, std::uin
   o.dset = Handle(name.find('/') == std::string::npos ? H5Dopen2(loc, name.c_str(), H5P_DEFAULT) : -1, H5Dclose);
   if (!o.dset.valid()) {
     H5Eclear2(H5E_DEFAULT);
-    if (kind_of(loc, name) != Kind::dataset) return core::make_error(core::ErrorCode::not_found, "missing dataset '" + name + "'");
+    if (kind_of(loc, name) != Kind::dataset)
+      return core::make_error(core::ErrorCode::not_found, "missing dataset '" + name + "'");
     return h5_error("cannot open dataset '" + name + "'");
   }
   o.type = Handle(H5Dget_type(o.dset.id()), H5Tclose);
@@ -96,7 +105,6 @@ herr_t innermost(unsigned n, const H5E_error2_t* e, void* out) {
 
 // Object headers carry no timestamps, so the same dataset always gives the same file bytes.
 core::Expected<Handle> order_tracking_plist(hid_t cls) {
-
   Handle p(H5Pcreate(cls), H5Pclose);
   if (!p.valid() || H5Pset_link_creation_order(p.id(), H5P_CRT_ORDER_TRACKED | H5P_CRT_ORDER_INDEXED) < 0 ||
       H5Pset_attr_creation_order(p.id(), H5P_CRT_ORDER_TRACKED | H5P_CRT_ORDER_INDEXED) < 0 ||
@@ -164,7 +172,8 @@ core::Expected<Handle> open_group(hid_t loc, const std::string& name) {
   Handle g(name.find('/') == std::string::npos ? H5Gopen2(loc, name.c_str(), H5P_DEFAULT) : -1, H5Gclose);
   if (!g.valid()) {
     H5Eclear2(H5E_DEFAULT);
-    if (kind_of(loc, name) != Kind::group) return core::make_error(core::ErrorCode::not_found, "missing group '" + name + "'");
+    if (kind_of(loc, name) != Kind::group)
+      return core::make_error(core::ErrorCode::not_found, "missing group '" + name + "'");
     return h5_error("cannot open group '" + name + "'");
   }
   return g;
@@ -191,9 +200,12 @@ Kind kind_of(hid_t loc, const std::string& name) {
     return Kind::other;
   }
   switch (info.type) {
-    case H5O_TYPE_GROUP: return Kind::group;
-    case H5O_TYPE_DATASET: return Kind::dataset;
-    default: return Kind::other;
+    case H5O_TYPE_GROUP:
+      return Kind::group;
+    case H5O_TYPE_DATASET:
+      return Kind::dataset;
+    default:
+      return Kind::other;
   }
 }
 
@@ -232,8 +244,7 @@ core::Expected<Array> read_numeric(hid_t loc, const std::string& name, bool allo
                                                            ", expected float32 or float64");
   }
   a.values.resize(o->numel);
-  if (o->numel > 0 &&
-      H5Dread(o->dset.id(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, a.values.data()) < 0)
+  if (o->numel > 0 && H5Dread(o->dset.id(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, a.values.data()) < 0)
     return h5_error("cannot read '" + name + "' (damaged or truncated)");
   return a;
 }
@@ -256,7 +267,8 @@ core::Expected<Flags> read_flags(hid_t loc, const std::string& name, std::uint64
       return h5_error("cannot read '" + name + "' (damaged or truncated)");
     for (std::size_t i = 0; i < raw.size(); ++i) {
       if (raw[i] != t && raw[i] != fl)
-        return core::make_error(core::ErrorCode::corrupt, "'" + name + "' holds a value that is neither TRUE nor FALSE");
+        return core::make_error(core::ErrorCode::corrupt,
+                                "'" + name + "' holds a value that is neither TRUE nor FALSE");
       f.values[i] = raw[i] == t ? 1 : 0;
     }
     return f;
@@ -269,7 +281,8 @@ core::Expected<Flags> read_flags(hid_t loc, const std::string& name, std::uint64
     return h5_error("cannot read '" + name + "' (damaged or truncated)");
   for (std::size_t i = 0; i < raw.size(); ++i) {
     if (raw[i] != 0 && raw[i] != 1)
-      return core::make_error(core::ErrorCode::corrupt, "'" + name + "' holds " + std::to_string(raw[i]) + ", expected 0 or 1");
+      return core::make_error(core::ErrorCode::corrupt,
+                              "'" + name + "' holds " + std::to_string(raw[i]) + ", expected 0 or 1");
     f.values[i] = static_cast<std::uint8_t>(raw[i]);
   }
   return f;
@@ -280,8 +293,9 @@ core::Expected<void> write_numeric(hid_t loc, const std::string& name, const std
   std::vector<hsize_t> dims(shape.begin(), shape.end());
   std::uint64_t numel = 1;
   for (auto d : shape) numel *= static_cast<std::uint64_t>(d);
-  Handle space(dims.empty() ? H5Screate(H5S_SCALAR) : H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr),
-               H5Sclose);
+  Handle space(
+      dims.empty() ? H5Screate(H5S_SCALAR) : H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr),
+      H5Sclose);
   const hid_t ftype = file_bytes == 4 ? H5T_IEEE_F32LE : H5T_IEEE_F64LE;
   Handle dcpl(H5Pcreate(H5P_DATASET_CREATE), H5Pclose);
   H5Pset_obj_track_times(dcpl.id(), false);

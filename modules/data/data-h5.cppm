@@ -1,6 +1,6 @@
 module;
-#include <cstdint>
 #include <hdf5.h>
+#include <cstdint>
 #include <string>
 #include <vector>
 // Internal partition: the one place the HDF5 C API is wrapped. Not exported; no H5 type leaves

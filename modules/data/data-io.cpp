@@ -37,9 +37,12 @@ core::Expected<Dataset> read_dataset(const std::string& path, const ReadOptions&
   auto format = detect_format(path);
   if (!format) return format.error();
   switch (*format) {
-    case Format::minari: return read_minari(path, options);
-    case Format::d4rl: return read_d4rl(path);
-    case Format::npz: return read_npz_dataset(path);
+    case Format::minari:
+      return read_minari(path, options);
+    case Format::d4rl:
+      return read_d4rl(path);
+    case Format::npz:
+      return read_npz_dataset(path);
   }
   return core::make_error(core::ErrorCode::unsupported, "unknown format").with_context("dataset " + path);
 }

@@ -89,23 +89,36 @@ struct Header {
 // One metadata field, from metadata.json or a root attribute; `text` is the value as text.
 void apply_field(const std::string& key, const std::string& text, std::optional<std::int64_t> integer, Metadata& m,
                  Header& h) {
-  if (key == "total_episodes") h.total_episodes = integer;
-  else if (key == "total_steps") h.total_steps = integer;
-  else if (key == "obs_dim") h.obs_dim = integer;
-  else if (key == "act_dim") h.act_dim = integer;
-  else if (key == "mimic_final_observation") { if (integer) h.final_observation = *integer != 0; }
-  else if (key == "seed") { if (integer) m.seed = integer; }
-  else if (key == "dataset_id") m.dataset_id = text;
-  else if (key == "env_name") m.env_name = text;
-  else if (key == "algorithm_name") m.algorithm = text;
-  else if (key == "source") m.source = text;
-  else if (key == "action_space") { read_action_space(text, m); m.extra[key] = text; }
-  else if (key == "env_spec") {
+  if (key == "total_episodes")
+    h.total_episodes = integer;
+  else if (key == "total_steps")
+    h.total_steps = integer;
+  else if (key == "obs_dim")
+    h.obs_dim = integer;
+  else if (key == "act_dim")
+    h.act_dim = integer;
+  else if (key == "mimic_final_observation") {
+    if (integer) h.final_observation = *integer != 0;
+  } else if (key == "seed") {
+    if (integer) m.seed = integer;
+  } else if (key == "dataset_id")
+    m.dataset_id = text;
+  else if (key == "env_name")
+    m.env_name = text;
+  else if (key == "algorithm_name")
+    m.algorithm = text;
+  else if (key == "source")
+    m.source = text;
+  else if (key == "action_space") {
+    read_action_space(text, m);
+    m.extra[key] = text;
+  } else if (key == "env_spec") {
     const Json spec = Json::parse(pyjson::quote_specials(text), nullptr, false);
     if (m.env_name.empty() && !spec.is_discarded() && spec.is_object() && spec.contains("id") && spec["id"].is_string())
       m.env_name = spec["id"].get<std::string>();
     m.extra[key] = text;
-  } else m.extra[key] = text;
+  } else
+    m.extra[key] = text;
 }
 
 core::Expected<void> read_json_metadata(const std::string& path, Metadata& m, Header& h) {
@@ -237,13 +250,13 @@ core::Expected<std::vector<std::uint8_t>> read_flag_column(h5::Id loc, const std
   if (!f) return f.error();
   const std::int64_t got = f->shape.empty() ? 0 : f->shape[0];
   if (f->shape.empty() || (got != rows && got != alt_rows) || trailing(f->shape) != 1)
-    return bad(core::ErrorCode::mismatch, "'" + name + "' has " + std::to_string(got) + " rows, expected " +
-                                              std::to_string(rows));
+    return bad(core::ErrorCode::mismatch,
+               "'" + name + "' has " + std::to_string(got) + " rows, expected " + std::to_string(rows));
   return std::move(f->values);
 }
 
-const std::set<std::string> kStatAttrs = {"id", "total_steps", "seed", "rewards_sum", "rewards_mean",
-                                          "rewards_std", "rewards_max", "rewards_min"};
+const std::set<std::string> kStatAttrs = {"id",           "total_steps", "seed",        "rewards_sum",
+                                          "rewards_mean", "rewards_std", "rewards_max", "rewards_min"};
 
 core::Expected<void> read_episode(h5::Id root, std::int64_t k, const ReadOptions& opt, std::optional<bool>& final_obs,
                                   Dataset& ds, std::uint64_t max_el) {
@@ -312,8 +325,8 @@ core::Expected<void> read_episode(h5::Id root, std::int64_t k, const ReadOptions
     if (attr == "total_steps" && cls == 'i') {
       const auto v = h5::read_int_attr(ep, attr);
       if (v && *v != n)
-        return bad(core::ErrorCode::mismatch, "attribute total_steps = " + std::to_string(*v) + " but the arrays hold " +
-                                                  std::to_string(n) + " steps")
+        return bad(core::ErrorCode::mismatch, "attribute total_steps = " + std::to_string(*v) +
+                                                  " but the arrays hold " + std::to_string(n) + " steps")
             .with_context(name);
     } else if (attr == "seed" && cls == 'i') {
       if (auto v = h5::read_int_attr(ep, attr)) e.seed = *v;
@@ -376,7 +389,8 @@ core::Expected<Dataset> read_minari_file(const Source& src, const ReadOptions& o
     return bad(core::ErrorCode::mismatch, "metadata total_steps = " + std::to_string(*h.total_steps) +
                                               " but the episodes hold " + std::to_string(total_steps(ds)));
   // A key selection legitimately narrows obs_dim below the stored one.
-  if ((h.obs_dim && opt.obs_keys.empty() && *h.obs_dim != ds.meta.obs_dim) || (h.act_dim && *h.act_dim != ds.meta.act_dim))
+  if ((h.obs_dim && opt.obs_keys.empty() && *h.obs_dim != ds.meta.obs_dim) ||
+      (h.act_dim && *h.act_dim != ds.meta.act_dim))
     return bad(core::ErrorCode::mismatch, "root attributes obs_dim/act_dim disagree with the episode arrays");
   if (!ds.meta.action_low.empty() && static_cast<std::int64_t>(ds.meta.action_low.size()) != ds.meta.act_dim) {
     ds.meta.action_low.clear();

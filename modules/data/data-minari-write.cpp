@@ -25,15 +25,15 @@ namespace fs = std::filesystem;
 constexpr const char* kMinariVersion = "0.5.0";
 
 // Root attribute names the writer owns; extra entries with these names are not copied.
-const std::set<std::string> kReserved = {"total_episodes", "total_steps", "dataset_id", "env_name", "algorithm_name",
-                                         "source", "obs_dim", "act_dim", "seed", "observation_space",
-                                         "action_space", "mimic_final_observation"};
+const std::set<std::string> kReserved = {
+    "total_episodes", "total_steps", "dataset_id", "env_name",          "algorithm_name", "source",
+    "obs_dim",        "act_dim",     "seed",       "observation_space", "action_space",   "mimic_final_observation"};
 
 std::string dtype_name(Scalar s) { return s == Scalar::f32 ? "float32" : "float64"; }
 
 std::string box(Scalar dtype, std::int64_t dim, const std::vector<double>& low, const std::vector<double>& high) {
-  std::string s = R"({"type": "Box", "dtype": ")" + dtype_name(dtype) + R"(", "shape": [)" + std::to_string(dim) +
-                  R"(], "low": [)";
+  std::string s =
+      R"({"type": "Box", "dtype": ")" + dtype_name(dtype) + R"(", "shape": [)" + std::to_string(dim) + R"(], "low": [)";
   for (std::int64_t i = 0; i < dim; ++i)
     s += (i ? ", " : "") + pyjson::number(low.empty() ? -INFINITY : low[static_cast<std::size_t>(i)]);
   s += R"(], "high": [)";
@@ -98,7 +98,8 @@ core::Expected<void> write_episode(h5::Id root, std::int64_t k, const Episode& e
       std::vector<double> part(static_cast<std::size_t>(rows * key.dim));
       for (std::int64_t r = 0; r < rows; ++r)
         for (std::int64_t c = 0; c < key.dim; ++c)
-          part[static_cast<std::size_t>(r * key.dim + c)] = e.observations[static_cast<std::size_t>(r * m.obs_dim + col + c)];
+          part[static_cast<std::size_t>(r * key.dim + c)] =
+              e.observations[static_cast<std::size_t>(r * m.obs_dim + col + c)];
       col += key.dim;
       // Nested keys "a/b" live in subgroups, as Minari stores nested Dict spaces.
       std::vector<h5::Handle> chain;
@@ -106,7 +107,8 @@ core::Expected<void> write_episode(h5::Id root, std::int64_t k, const Episode& e
       std::string rest = key.name;
       for (auto slash = rest.find('/'); slash != std::string::npos; slash = rest.find('/')) {
         const std::string sub = rest.substr(0, slash);
-        auto next = h5::kind_of(parent, sub) == h5::Kind::group ? h5::open_group(parent, sub) : h5::create_group(parent, sub);
+        auto next =
+            h5::kind_of(parent, sub) == h5::Kind::group ? h5::open_group(parent, sub) : h5::create_group(parent, sub);
         if (!next) return next.error();
         chain.push_back(std::move(*next));
         parent = chain.back().id();
@@ -116,10 +118,10 @@ core::Expected<void> write_episode(h5::Id root, std::int64_t k, const Episode& e
       if (!ok) return ok;
     }
   }
-  for (auto ok : {h5::write_numeric(ep, "actions", {n, m.act_dim}, e.actions.data(), bytes_of(m.action_dtype)),
-                  h5::write_numeric(ep, "rewards", {n}, e.rewards.data(), 8),
-                  h5::write_flags(ep, "terminations", e.terminations),
-                  h5::write_flags(ep, "truncations", e.truncations)})
+  for (auto ok :
+       {h5::write_numeric(ep, "actions", {n, m.act_dim}, e.actions.data(), bytes_of(m.action_dtype)),
+        h5::write_numeric(ep, "rewards", {n}, e.rewards.data(), 8), h5::write_flags(ep, "terminations", e.terminations),
+        h5::write_flags(ep, "truncations", e.truncations)})
     if (!ok) return ok;
   if (!e.success.empty() || !e.infos.empty()) {
     auto ig = h5::create_group(ep, "infos");
@@ -127,7 +129,8 @@ core::Expected<void> write_episode(h5::Id root, std::int64_t k, const Episode& e
     if (!e.success.empty())
       if (auto ok = h5::write_flags(ig->id(), "success", e.success); !ok) return ok;
     for (const auto& [key, c] : e.infos) {
-      const std::vector<std::int64_t> shape = c.flat ? std::vector<std::int64_t>{c.rows} : std::vector<std::int64_t>{c.rows, c.dim};
+      const std::vector<std::int64_t> shape =
+          c.flat ? std::vector<std::int64_t>{c.rows} : std::vector<std::int64_t>{c.rows, c.dim};
       if (auto ok = h5::write_numeric(ig->id(), key, shape, c.values.data(), bytes_of(c.dtype)); !ok) return ok;
     }
   }
@@ -157,16 +160,15 @@ core::Expected<void> write_file(const std::string& temp, const Dataset& ds) {
   if (!file) return file.error();
   const h5::Id root = file->id();
   const auto& m = ds.meta;
-  for (auto ok : {h5::write_int_attr(root, "total_episodes", static_cast<std::int64_t>(ds.episodes.size())),
-                  h5::write_int_attr(root, "total_steps", total_steps(ds)),
-                  h5::write_string_attr(root, "dataset_id", default_id(m)),
-                  h5::write_string_attr(root, "env_name", m.env_name),
-                  h5::write_string_attr(root, "algorithm_name", m.algorithm),
-                  h5::write_string_attr(root, "source", m.source),
-                  h5::write_int_attr(root, "obs_dim", m.obs_dim), h5::write_int_attr(root, "act_dim", m.act_dim),
-                  h5::write_string_attr(root, "observation_space", observation_space(m)),
-                  h5::write_string_attr(root, "action_space", action_space(m)),
-                  h5::write_int_attr(root, "mimic_final_observation", ds.final_observation ? 1 : 0)})
+  for (auto ok :
+       {h5::write_int_attr(root, "total_episodes", static_cast<std::int64_t>(ds.episodes.size())),
+        h5::write_int_attr(root, "total_steps", total_steps(ds)),
+        h5::write_string_attr(root, "dataset_id", default_id(m)), h5::write_string_attr(root, "env_name", m.env_name),
+        h5::write_string_attr(root, "algorithm_name", m.algorithm), h5::write_string_attr(root, "source", m.source),
+        h5::write_int_attr(root, "obs_dim", m.obs_dim), h5::write_int_attr(root, "act_dim", m.act_dim),
+        h5::write_string_attr(root, "observation_space", observation_space(m)),
+        h5::write_string_attr(root, "action_space", action_space(m)),
+        h5::write_int_attr(root, "mimic_final_observation", ds.final_observation ? 1 : 0)})
     if (!ok) return ok;
   if (m.seed)
     if (auto ok = h5::write_int_attr(root, "seed", *m.seed); !ok) return ok;
@@ -208,12 +210,17 @@ std::string minari_metadata_json(const Dataset& ds, std::uint64_t hdf5_bytes) {
   j["action_space"] = action_space(m);
   if (!m.env_name.empty()) {
     // A gymnasium EnvSpec with no entry point: it names the env without claiming gymnasium can make it.
-    const std::string spec = nlohmann::ordered_json{{"id", m.env_name}, {"entry_point", nullptr},
-                                                    {"reward_threshold", nullptr}, {"nondeterministic", false},
-                                                    {"max_episode_steps", nullptr}, {"disable_env_checker", false},
-                                                    {"kwargs", nlohmann::json::object()},
-                                                    {"additional_wrappers", nlohmann::json::array()},
-                                                    {"vector_entry_point", nullptr}}.dump();
+    const std::string spec = nlohmann::ordered_json{
+        {"id", m.env_name},
+        {"entry_point", nullptr},
+        {"reward_threshold", nullptr},
+        {"nondeterministic", false},
+        {"max_episode_steps", nullptr},
+        {"disable_env_checker", false},
+        {"kwargs", nlohmann::json::object()},
+        {"additional_wrappers", nlohmann::json::array()},
+        {"vector_entry_point",
+         nullptr}}.dump();
     j["env_spec"] = spec;
     j["eval_env_spec"] = spec;
   }

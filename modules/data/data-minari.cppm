@@ -11,8 +11,9 @@ export namespace mimic::data {
 
 /// Options shared by the dataset readers.
 struct ReadOptions {
-  std::vector<std::string> obs_keys;  // dict observations: keys to keep, in this column order; empty = all, sorted by name
-  std::int64_t max_episodes = -1;     // read only the first k episodes; -1 = all
+  std::vector<std::string>
+      obs_keys;                    // dict observations: keys to keep, in this column order; empty = all, sorted by name
+  std::int64_t max_episodes = -1;  // read only the first k episodes; -1 = all
 };
 
 /// Reads a Minari dataset: `path` is a main_data.hdf5 file, its data/ directory, or the dataset

@@ -62,7 +62,8 @@ core::Expected<Dataset> read_arrays(const std::vector<NamedTensor>& arrays) {
   const NamedTensor* terms = first_of(arrays, {"terminations", "terminals"});
   const NamedTensor* truncs = first_of(arrays, {"truncations", "timeouts"});
   const bool per_episode = obs.shape.size() == 3;
-  if (!per_episode && obs.shape.size() != 2) return bad("'observations' has shape " + shape_string(obs.shape) + ", expected (E x T x obs_dim) or (N x obs_dim)");
+  if (!per_episode && obs.shape.size() != 2)
+    return bad("'observations' has shape " + shape_string(obs.shape) + ", expected (E x T x obs_dim) or (N x obs_dim)");
 
   // Episode layout: [start, end) step ranges over a flat row index, plus the obs rows per episode.
   std::vector<std::int64_t> starts, stops;
@@ -93,21 +94,27 @@ core::Expected<Dataset> read_arrays(const std::vector<NamedTensor>& arrays) {
     const NamedTensor* ends = checkpoint::find_tensor(arrays, "episode_ends");
     if (ends != nullptr) {
       if (ends->dtype != DType::i64 || ends->shape.size() != 1)
-        return bad("'episode_ends' must be a 1-d integer array, found " + std::string(checkpoint::dtype_name(ends->dtype)) +
-                   " " + shape_string(ends->shape));
+        return bad("'episode_ends' must be a 1-d integer array, found " +
+                   std::string(checkpoint::dtype_name(ends->dtype)) + " " + shape_string(ends->shape));
       std::int64_t prev = 0;
       for (std::int64_t end : ends->i64()) {
         if (end <= prev || end > n)
-          return bad("'episode_ends' is not increasing within 1.." + std::to_string(n) + " (found " + std::to_string(end) + ")");
+          return bad("'episode_ends' is not increasing within 1.." + std::to_string(n) + " (found " +
+                     std::to_string(end) + ")");
         starts.push_back(prev), stops.push_back(end), prev = end;
       }
-      if (prev != n) return bad("'episode_ends' ends at " + std::to_string(prev) + ", the arrays have " + std::to_string(n) + " rows");
+      if (prev != n)
+        return bad("'episode_ends' ends at " + std::to_string(prev) + ", the arrays have " + std::to_string(n) +
+                   " rows");
     } else if (const NamedTensor* flags = first_of(arrays, {"dones", "terminals", "terminations"})) {
-      if (flags->numel() != n) return bad("'" + flags->name + "' has " + std::to_string(flags->numel()) + " values, expected " + std::to_string(n));
+      if (flags->numel() != n)
+        return bad("'" + flags->name + "' has " + std::to_string(flags->numel()) + " values, expected " +
+                   std::to_string(n));
       const auto v = flags->to_f64();
       std::int64_t prev = 0;
       for (std::int64_t i = 0; i < n; ++i)
-        if (v[static_cast<std::size_t>(i)] != 0 || i == n - 1) starts.push_back(prev), stops.push_back(i + 1), prev = i + 1;
+        if (v[static_cast<std::size_t>(i)] != 0 || i == n - 1)
+          starts.push_back(prev), stops.push_back(i + 1), prev = i + 1;
     } else if (n > 0) {
       starts.push_back(0), stops.push_back(n);
     }
@@ -117,18 +124,21 @@ core::Expected<Dataset> read_arrays(const std::vector<NamedTensor>& arrays) {
     steps_total = n;
   }
   if (rew_t && *rew_t != nullptr && (**rew_t).numel() != steps_total)
-    return bad("'rewards' has shape " + shape_string((**rew_t).shape) + ", expected " + std::to_string(steps_total) + " values");
+    return bad("'rewards' has shape " + shape_string((**rew_t).shape) + ", expected " + std::to_string(steps_total) +
+               " values");
   const NamedTensor* next = *next_t;
   if (next != nullptr && (ds.final_observation || next->shape != obs.shape))
     return bad("'next_observations' has shape " + shape_string(next->shape) + ", expected per-step observations " +
                shape_string(obs.shape));
   for (const NamedTensor* f : {terms, truncs})
     if (f != nullptr && f->numel() != steps_total)
-      return bad("'" + f->name + "' has " + std::to_string(f->numel()) + " values, expected " + std::to_string(steps_total));
+      return bad("'" + f->name + "' has " + std::to_string(f->numel()) + " values, expected " +
+                 std::to_string(steps_total));
   ds.meta.obs_dtype = obs.dtype == DType::f32 ? Scalar::f32 : Scalar::f64;
   ds.meta.action_dtype = act.dtype == DType::f32 ? Scalar::f32 : Scalar::f64;
   const auto obs_v = obs.to_f64(), act_v = act.to_f64();
-  const auto rew_v = *rew_t != nullptr ? (**rew_t).to_f64() : std::vector<double>(static_cast<std::size_t>(steps_total), 0.0);
+  const auto rew_v =
+      *rew_t != nullptr ? (**rew_t).to_f64() : std::vector<double>(static_cast<std::size_t>(steps_total), 0.0);
   const auto next_v = next != nullptr ? next->to_f64() : std::vector<double>{};
   const auto term_v = terms != nullptr ? terms->to_f64() : std::vector<double>{};
   const auto trunc_v = truncs != nullptr ? truncs->to_f64() : std::vector<double>{};
@@ -146,8 +156,9 @@ core::Expected<Dataset> read_arrays(const std::vector<NamedTensor>& arrays) {
     copy_rows(rew_v, 1, a, b, e.rewards);
     for (std::int64_t i = a; i < b; ++i) {
       e.terminations.push_back(term_v.empty() ? 0 : term_v[static_cast<std::size_t>(i)] != 0);
-      e.truncations.push_back(trunc_v.empty() ? (i == b - 1 && (term_v.empty() || term_v[static_cast<std::size_t>(i)] == 0))
-                                              : trunc_v[static_cast<std::size_t>(i)] != 0);
+      e.truncations.push_back(trunc_v.empty()
+                                  ? (i == b - 1 && (term_v.empty() || term_v[static_cast<std::size_t>(i)] == 0))
+                                  : trunc_v[static_cast<std::size_t>(i)] != 0);
     }
     ds.episodes.push_back(std::move(e));
   }

@@ -18,8 +18,10 @@ std::string quote_specials(std::string_view s) {
     const char c = s[i];
     if (in_string) {
       out += c;
-      if (c == '\\' && i + 1 < s.size()) out += s[++i];
-      else if (c == '"') in_string = false;
+      if (c == '\\' && i + 1 < s.size())
+        out += s[++i];
+      else if (c == '"')
+        in_string = false;
       continue;
     }
     if (c == '"') {
@@ -53,10 +55,14 @@ std::string number(double v) {
 }
 
 bool special_value(std::string_view text, double& out) {
-  if (text == "Infinity") out = std::numeric_limits<double>::infinity();
-  else if (text == "-Infinity") out = -std::numeric_limits<double>::infinity();
-  else if (text == "NaN") out = std::numeric_limits<double>::quiet_NaN();
-  else return false;
+  if (text == "Infinity")
+    out = std::numeric_limits<double>::infinity();
+  else if (text == "-Infinity")
+    out = -std::numeric_limits<double>::infinity();
+  else if (text == "NaN")
+    out = std::numeric_limits<double>::quiet_NaN();
+  else
+    return false;
   return true;
 }
 

@@ -69,7 +69,8 @@ std::string format_stats(const DatasetStats& s) {
   out += "return: mean " + fmt("%.6g", s.return_mean) + ", std " + fmt("%.6g", s.return_std) + ", min " +
          fmt("%.6g", s.return_min) + ", max " + fmt("%.6g", s.return_max) + "\n";
   out += "success rate: " + fmt("%.3f", s.success_rate) + " (" + std::to_string(s.successes) + "/" +
-         std::to_string(s.episodes) + ", from " + (s.success_source.empty() ? "terminations" : s.success_source) + ")\n";
+         std::to_string(s.episodes) + ", from " + (s.success_source.empty() ? "terminations" : s.success_source) +
+         ")\n";
   for (const auto& [key, values] : s.labels) {
     out += key + ":";
     bool first = true;

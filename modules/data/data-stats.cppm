@@ -20,7 +20,7 @@ struct DatasetStats {
   double return_max = 0.0;
   std::int64_t successes = 0;
   double success_rate = 0.0;
-  std::string success_source;  // "infos/success", "terminations" or "mixed"
+  std::string success_source;                                         // "infos/success", "terminations" or "mixed"
   std::map<std::string, std::map<std::string, std::int64_t>> labels;  // label key -> value -> episodes
 };
 

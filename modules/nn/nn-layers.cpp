@@ -31,10 +31,10 @@ struct ConvParams {
 ConvParams add_conv_params(ParamSet& params, std::string_view fn, std::string_view prefix, int in, int out, int kernel,
                            int stride, int padding, bool transposed) {
   if (!(in > 0 && out > 0 && kernel > 0 && stride > 0 && padding >= 0)) [[unlikely]]
-    core::fail(std::string(fn) + ": '" + std::string(prefix) + "' has a bad size (in " + std::to_string(in) +
-               ", out " + std::to_string(out) + ", kernel " + std::to_string(kernel) + ")");
-  const ParamId weight = params.add(std::string(prefix) + ".weight",
-                                    {transposed ? in : out, transposed ? out : in, kernel});
+    core::fail(std::string(fn) + ": '" + std::string(prefix) + "' has a bad size (in " + std::to_string(in) + ", out " +
+               std::to_string(out) + ", kernel " + std::to_string(kernel) + ")");
+  const ParamId weight =
+      params.add(std::string(prefix) + ".weight", {transposed ? in : out, transposed ? out : in, kernel});
   return {weight, params.add(std::string(prefix) + ".bias", {out})};
 }
 }  // namespace

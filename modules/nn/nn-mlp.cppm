@@ -53,11 +53,11 @@ struct MlpWorkspace {
   MlpWorkspace(const Mlp& mlp, int max_batch);
 
   int max_batch = 0;
-  int batch = 0;                                   // rows of the last mlp_forward
-  std::vector<std::unique_ptr<float[]>> pre;       // per layer (max_batch x width): before the activation
-  std::vector<std::unique_ptr<float[]>> post;      // per layer (max_batch x width): after it (aliases pre for none)
-  std::unique_ptr<float[]> dbuf[2];                // (max_batch x widest): ping-pong activation gradients
-  std::unique_ptr<float[]> weight_t;               // (largest in·transpose_ld(out)): a layer's transposed weight (forward scratch)
+  int batch = 0;                               // rows of the last mlp_forward
+  std::vector<std::unique_ptr<float[]>> pre;   // per layer (max_batch x width): before the activation
+  std::vector<std::unique_ptr<float[]>> post;  // per layer (max_batch x width): after it (aliases pre for none)
+  std::unique_ptr<float[]> dbuf[2];            // (max_batch x widest): ping-pong activation gradients
+  std::unique_ptr<float[]> weight_t;  // (largest in·transpose_ld(out)): a layer's transposed weight (forward scratch)
 };
 
 /// Result of a forward pass.

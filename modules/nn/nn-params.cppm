@@ -18,10 +18,10 @@ struct ParamId {
 
 /// Name, shape and place of one parameter in the slab.
 struct ParamInfo {
-  std::string name;          // PyTorch state_dict key, e.g. "trunk.0.weight"
-  std::vector<int> shape;    // e.g. {out, in} for a Linear weight
-  std::size_t offset = 0;    // first element in the slab (a multiple of kParamAlign)
-  std::size_t size = 0;      // product of shape
+  std::string name;        // PyTorch state_dict key, e.g. "trunk.0.weight"
+  std::vector<int> shape;  // e.g. {out, in} for a Linear weight
+  std::size_t offset = 0;  // first element in the slab (a multiple of kParamAlign)
+  std::size_t size = 0;    // product of shape
 };
 
 /// Every parameter offset is a multiple of this many floats (64 bytes), so kernels may use

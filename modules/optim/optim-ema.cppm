@@ -10,8 +10,10 @@ export namespace mimic::optim {
 
 /// How the EMA decay d evolves with the update count n (ALGORITHMS §6.6).
 enum class EmaRule {
-  diffusers,     ///< n ← n+1, s = max(0, n−1), d = 0 if s = 0 else min((1+s)/(10+s), max_decay); shadow −= (1−d)(shadow − p)
-  dp_reference,  ///< s = max(0, n−1) before n ← n+1, d = clamp(1 − (1+s)^−power, 0, max_decay); shadow = d·shadow + (1−d)·p
+  diffusers,  ///< n ← n+1, s = max(0, n−1), d = 0 if s = 0 else min((1+s)/(10+s), max_decay); shadow −= (1−d)(shadow −
+              ///< p)
+  dp_reference,  ///< s = max(0, n−1) before n ← n+1, d = clamp(1 − (1+s)^−power, 0, max_decay); shadow = d·shadow +
+                 ///< (1−d)·p
   fixed,         ///< d = fixed_decay every step; shadow = d·shadow + (1−d)·p
 };
 
@@ -19,8 +21,8 @@ enum class EmaRule {
 struct EmaConfig {
   EmaRule rule = EmaRule::diffusers;
   double max_decay = 0.9999;
-  double power = 0.75;        // dp_reference only (diffusers ignores it without ema warmup)
-  double fixed_decay = 0.999; // fixed only
+  double power = 0.75;         // dp_reference only (diffusers ignores it without ema warmup)
+  double fixed_decay = 0.999;  // fixed only
 };
 
 /// Exponential moving average of a parameter slab: the shadow starts as a copy of the parameters.

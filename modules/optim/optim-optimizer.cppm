@@ -13,17 +13,18 @@ export namespace mimic::optim {
 enum class OptimizerKind { sgd, adam, adamw };
 
 /// Hyper-parameters, Python floats as in PyTorch (each is rounded to float32 where PyTorch rounds it,
-/// when it is applied to a float32 tensor) (PyTorch's names and defaults; AdamW's weight decay default is 0.01, see adamw()).
+/// when it is applied to a float32 tensor) (PyTorch's names and defaults; AdamW's weight decay default is 0.01, see
+/// adamw()).
 struct OptimizerConfig {
   OptimizerKind kind = OptimizerKind::adam;
-  double lr = 1e-3;            // base learning rate (a schedule scales it per step)
-  double beta1 = 0.9;          // Adam/AdamW
-  double beta2 = 0.999;        // Adam/AdamW
-  double eps = 1e-8;           // Adam/AdamW
-  double weight_decay = 0.0;   // L2 (SGD, Adam: g += wd·p) or decoupled (AdamW: p *= 1 − lr·wd)
-  double momentum = 0.0;       // SGD
-  double dampening = 0.0;      // SGD
-  bool nesterov = false;       // SGD
+  double lr = 1e-3;           // base learning rate (a schedule scales it per step)
+  double beta1 = 0.9;         // Adam/AdamW
+  double beta2 = 0.999;       // Adam/AdamW
+  double eps = 1e-8;          // Adam/AdamW
+  double weight_decay = 0.0;  // L2 (SGD, Adam: g += wd·p) or decoupled (AdamW: p *= 1 − lr·wd)
+  double momentum = 0.0;      // SGD
+  double dampening = 0.0;     // SGD
+  bool nesterov = false;      // SGD
 };
 
 /// torch.optim.Adam defaults with the given lr.

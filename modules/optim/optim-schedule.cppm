@@ -11,10 +11,10 @@ enum class ScheduleKind { constant, warmup_cosine, step };
 struct LrSchedule {
   ScheduleKind kind = ScheduleKind::constant;
   double base_lr = 1e-3;
-  std::int64_t warmup_steps = 0;   // W (warmup_cosine)
-  std::int64_t total_steps = 0;    // T (warmup_cosine)
-  std::int64_t step_size = 1;      // StepLR period (step)
-  double gamma = 0.1;              // StepLR factor (step)
+  std::int64_t warmup_steps = 0;  // W (warmup_cosine)
+  std::int64_t total_steps = 0;   // T (warmup_cosine)
+  std::int64_t step_size = 1;     // StepLR period (step)
+  double gamma = 0.1;             // StepLR factor (step)
 
   /// λ(k): constant 1; warmup_cosine k/max(1,W) for k < W, else max(0, ½(1 + cos(π(k−W)/max(1,T−W))));
   /// step gamma^(k / step_size). λ(0) is 0 under warmup.

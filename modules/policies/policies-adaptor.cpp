@@ -28,8 +28,7 @@ PolicySpec actor_spec(const DiffusionSpec& s) {
 DiffusionActor::DiffusionActor(std::unique_ptr<DiffusionPolicy> policy)
     : Policy(actor_spec(policy->spec())), policy_(std::move(policy)) {}
 
-DiffusionActor::DiffusionActor(const DiffusionSpec& spec)
-    : DiffusionActor(std::make_unique<DiffusionPolicy>(spec)) {}
+DiffusionActor::DiffusionActor(const DiffusionSpec& spec) : DiffusionActor(std::make_unique<DiffusionPolicy>(spec)) {}
 
 void DiffusionActor::ensure_rows(int n) {
   if (n == n_) return;
@@ -72,8 +71,9 @@ void DiffusionActor::log_prob(std::span<const float>, std::span<const float>, in
 }
 
 double DiffusionActor::loss_backward(std::span<const float>, std::span<const float>, int, std::span<const float>) {
-  core::check(false, "DiffusionActor::loss_backward: train a diffusion policy with mimic.learners.diffusion "
-                     "(mimic train --algo diffusion), on windows of observations and action chunks");
+  core::check(false,
+              "DiffusionActor::loss_backward: train a diffusion policy with mimic.learners.diffusion "
+              "(mimic train --algo diffusion), on windows of observations and action chunks");
   return 0.0;
 }
 

@@ -63,9 +63,9 @@ class DiffusionActor final : public Policy {
  private:
   void ensure_rows(int n);
   std::unique_ptr<DiffusionPolicy> policy_;
-  int n_ = -1;                        // rows of the current batch (-1 = none yet)
-  std::vector<core::Rng> det_rngs_;   // (n) deterministic mode's per-row noise streams
-  std::vector<std::uint8_t> all_;     // (n) all ones, for act()
+  int n_ = -1;                       // rows of the current batch (-1 = none yet)
+  std::vector<core::Rng> det_rngs_;  // (n) deterministic mode's per-row noise streams
+  std::vector<std::uint8_t> all_;    // (n) all ones, for act()
 };
 
 /// The DiffusionSpec as the checkpoint's architecture JSON ({"kind": "diffusion", ...}; the

@@ -45,8 +45,8 @@ float AutoregressivePolicy::undiscretize(int k, int j) const {
   return static_cast<float>(k) * width_[j] + spec_.low[j] + 0.5f * width_[j];
 }
 
-std::span<const float> AutoregressivePolicy::build_input(std::span<const float> obs, std::span<const float> cond,
-                                                         int n, int j) {
+std::span<const float> AutoregressivePolicy::build_input(std::span<const float> obs, std::span<const float> cond, int n,
+                                                         int j) {
   const int d = spec_.obs_dim;
   const int a = spec_.act_dim;
   const int w = d + j;

@@ -3,11 +3,11 @@ module;
 #include <cstdint>
 #include <map>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <span>
 #include <string>
 #include <string_view>
 #include <vector>
-#include <nlohmann/json.hpp>
 module mimic.policies;
 import mimic.core;
 import mimic.checkpoint;
@@ -24,14 +24,16 @@ using core::make_error;
 
 void add_stats(checkpoint::Checkpoint& ck, const std::string& name, const std::vector<float>& v) {
   if (!v.empty())
-    ck.normalization.push_back(NamedTensor::from_f32(name, {static_cast<std::int64_t>(v.size())}, std::span<const float>(v)));
+    ck.normalization.push_back(
+        NamedTensor::from_f32(name, {static_cast<std::int64_t>(v.size())}, std::span<const float>(v)));
 }
 
 core::Expected<std::vector<float>> get_stats(const checkpoint::Checkpoint& ck, const std::string& name, int dim) {
   const auto* t = checkpoint::find_tensor(ck.normalization, name);
   if (t == nullptr) return std::vector<float>{};
   if (t->dtype != checkpoint::DType::f32 || t->numel() != dim)
-    return make_error(ErrorCode::corrupt, "normalisation tensor " + name + " must be " + std::to_string(dim) + " float32 values");
+    return make_error(ErrorCode::corrupt,
+                      "normalisation tensor " + name + " must be " + std::to_string(dim) + " float32 values");
   const auto f = t->f32();
   return std::vector<float>(f.begin(), f.end());
 }
@@ -59,8 +61,10 @@ std::string diffusion_spec_to_json(const DiffusionSpec& s) {
 
 core::Expected<DiffusionSpec> diffusion_spec_from_json(std::string_view text) {
   const auto j = nlohmann::json::parse(text.begin(), text.end(), nullptr, /*allow_exceptions=*/false);
-  if (j.is_discarded() || !j.is_object()) return make_error(ErrorCode::corrupt, "diffusion architecture: not a JSON object");
-  if (j.value("kind", "") != "diffusion") return make_error(ErrorCode::mismatch, "architecture is not a diffusion policy");
+  if (j.is_discarded() || !j.is_object())
+    return make_error(ErrorCode::corrupt, "diffusion architecture: not a JSON object");
+  if (j.value("kind", "") != "diffusion")
+    return make_error(ErrorCode::mismatch, "architecture is not a diffusion policy");
   DiffusionSpec s;
   std::string field;
   try {
@@ -84,7 +88,8 @@ core::Expected<DiffusionSpec> diffusion_spec_from_json(std::string_view text) {
     field = "variant";
     const auto variant = j.at("variant").get<std::string>();
     if (variant != "course" && variant != "diffusers")
-      return make_error(ErrorCode::corrupt, "diffusion architecture: variant '" + variant + "'; valid: course, diffusers");
+      return make_error(ErrorCode::corrupt,
+                        "diffusion architecture: variant '" + variant + "'; valid: course, diffusers");
     s.variant = variant == "course" ? DdpmVariant::course : DdpmVariant::diffusers;
     field = "beta_schedule";
     auto sched = parse_beta_schedule(j.at("beta_schedule").get<std::string>());
@@ -109,7 +114,8 @@ checkpoint::Checkpoint diffusion_to_checkpoint(const DiffusionPolicy& policy, st
   for (const auto& info : ps.infos()) {
     std::vector<std::int64_t> shape(info.shape.begin(), info.shape.end());
     ck.parameters.push_back(NamedTensor::from_f32(info.name, shape, ps.values().subspan(info.offset, info.size)));
-    if (!raw.empty()) ck.parameters.push_back(NamedTensor::from_f32("raw." + info.name, shape, raw.subspan(info.offset, info.size)));
+    if (!raw.empty())
+      ck.parameters.push_back(NamedTensor::from_f32("raw." + info.name, shape, raw.subspan(info.offset, info.size)));
   }
   const auto& s = policy.spec();
   add_stats(ck, "state.min", s.obs_min);
@@ -146,8 +152,9 @@ core::Expected<std::unique_ptr<DiffusionPolicy>> diffusion_from_checkpoint(const
     if (t == nullptr) return make_error(ErrorCode::mismatch, "parameter '" + info.name + "' is missing");
     const std::vector<std::int64_t> want(info.shape.begin(), info.shape.end());
     if (t->dtype != checkpoint::DType::f32 || t->shape != want)
-      return make_error(ErrorCode::mismatch, "parameter '" + info.name + "' has shape " + checkpoint::shape_string(t->shape) +
-                                                 ", expected " + checkpoint::shape_string(want));
+      return make_error(ErrorCode::mismatch, "parameter '" + info.name + "' has shape " +
+                                                 checkpoint::shape_string(t->shape) + ", expected " +
+                                                 checkpoint::shape_string(want));
     const auto f = t->f32();
     std::copy(f.begin(), f.end(), ps.values().begin() + static_cast<std::ptrdiff_t>(info.offset));
   }

@@ -22,9 +22,11 @@ core::Expected<void> validate(const DiffusionSpec& s) {
   if (levels >= 1 && s.pred_horizon % (1 << (levels - 1)) != 0)
     return bad("pred_horizon must be divisible by 2^(levels-1) = " + std::to_string(1 << (levels - 1)));
   if (s.num_train_steps < 2) return bad("num_train_steps must be >= 2");
-  if (!s.obs_min.empty() && (s.obs_min.size() != static_cast<std::size_t>(s.obs_dim) || s.obs_max.size() != s.obs_min.size()))
+  if (!s.obs_min.empty() &&
+      (s.obs_min.size() != static_cast<std::size_t>(s.obs_dim) || s.obs_max.size() != s.obs_min.size()))
     return bad("obs_min/obs_max must have obs_dim entries");
-  if (!s.act_min.empty() && (s.act_min.size() != static_cast<std::size_t>(s.act_dim) || s.act_max.size() != s.act_min.size()))
+  if (!s.act_min.empty() &&
+      (s.act_min.size() != static_cast<std::size_t>(s.act_dim) || s.act_max.size() != s.act_min.size()))
     return bad("act_min/act_max must have act_dim entries");
   return validate(unet_config(s));
 }
@@ -84,7 +86,8 @@ void minmax_inverse(std::span<float> rows, const std::vector<float>& lo, const s
 }  // namespace
 
 ObsQueue::ObsQueue(int n_envs, int obs_dim, int horizon)
-    : obs_dim_(obs_dim), horizon_(horizon),
+    : obs_dim_(obs_dim),
+      horizon_(horizon),
       data_(static_cast<std::size_t>(n_envs) * horizon * obs_dim, 0.0f),
       len_(static_cast<std::size_t>(n_envs), 0) {}
 
@@ -224,7 +227,8 @@ void DiffusionPolicy::act(std::span<const double> obs, int n, std::span<double> 
       // Executed actions are x[T_o − 1 : T_o − 1 + T_a] of the predicted chunk.
       float* src = chunks_out_.data() + r * per + static_cast<std::size_t>(to - 1) * a;
       unnormalize_actions(std::span(src, static_cast<std::size_t>(ta) * a));
-      std::memcpy(chunk_.data() + static_cast<std::size_t>(i) * ta * a, src, static_cast<std::size_t>(ta) * a * sizeof(float));
+      std::memcpy(chunk_.data() + static_cast<std::size_t>(i) * ta * a, src,
+                  static_cast<std::size_t>(ta) * a * sizeof(float));
       chunk_pos_[static_cast<std::size_t>(i)] = 0;
     }
   }

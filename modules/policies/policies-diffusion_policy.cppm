@@ -40,17 +40,17 @@ class ObsQueue {
 struct DiffusionSpec {
   int obs_dim = 0;
   int act_dim = 0;
-  int obs_horizon = 2;      // T_o
-  int pred_horizon = 16;    // T_p (divisible by 2^(levels−1))
-  int action_horizon = 8;   // T_a; T_o + T_a − 1 ≤ T_p
+  int obs_horizon = 2;     // T_o
+  int pred_horizon = 16;   // T_p (divisible by 2^(levels−1))
+  int action_horizon = 8;  // T_a; T_o + T_a − 1 ≤ T_p
   int embed_dim = 64;
   std::vector<int> down_dims = {64, 128, 256};
   int kernel = 5;
   int groups = 8;
-  int num_train_steps = 100;                          // T
+  int num_train_steps = 100;  // T
   BetaSchedule schedule = BetaSchedule::squaredcos_cap_v2;
-  bool clip_sample = true;                            // clamp x̂₀ (diffusers); the course does not
-  DdpmVariant variant = DdpmVariant::diffusers;       // reverse step of the DDPM sampler
+  bool clip_sample = true;                       // clamp x̂₀ (diffusers); the course does not
+  DdpmVariant variant = DdpmVariant::diffusers;  // reverse step of the DDPM sampler
   // Per-dimension min–max normalisation to [−1, 1] (579): n = 2(x − min)/(max − min) − 1, with
   // max already including the reference's +1e-6. Empty vectors: no normalisation (MS-DP).
   std::vector<float> obs_min, obs_max;  // (obs_dim) or empty
@@ -150,17 +150,17 @@ class DiffusionPolicy {
   bool dirty_ = true;  // weights changed since the last pack
   bool bf16_ = false;
   int cap_ = 0;
-  std::vector<float> x_, eps_, z_;         // (cap x T_p x A)
-  std::vector<std::int32_t> tbuf_;         // (1)
+  std::vector<float> x_, eps_, z_;  // (cap x T_p x A)
+  std::vector<std::int32_t> tbuf_;  // (1)
   // Acting state, per env.
   int n_envs_ = 0;
-  ObsQueue queue_;                         // normalised observations
-  std::vector<float> chunk_;               // (n_envs x T_a x act_dim) env units
-  std::vector<int> chunk_pos_;             // (n_envs) next action index; T_a = used up
-  std::vector<int> plan_rows_;             // (n_envs) envs re-planning this step
-  std::vector<float> cond_;                // (n_envs x T_o·obs_dim)
-  std::vector<float> chunks_out_;          // (n_envs x T_p x A)
-  std::vector<core::Rng> plan_rngs_;       // (n_envs) copies of the planning envs' generators
+  ObsQueue queue_;                    // normalised observations
+  std::vector<float> chunk_;          // (n_envs x T_a x act_dim) env units
+  std::vector<int> chunk_pos_;        // (n_envs) next action index; T_a = used up
+  std::vector<int> plan_rows_;        // (n_envs) envs re-planning this step
+  std::vector<float> cond_;           // (n_envs x T_o·obs_dim)
+  std::vector<float> chunks_out_;     // (n_envs x T_p x A)
+  std::vector<core::Rng> plan_rngs_;  // (n_envs) copies of the planning envs' generators
   std::int64_t chunks_sampled_ = 0;
   std::int64_t network_calls_ = 0;
 };

@@ -28,8 +28,8 @@ std::string_view sampler_name(SamplerKind kind) { return kind == SamplerKind::dd
 core::Expected<SamplerKind> parse_sampler(std::string_view name) {
   if (name == "ddpm") return SamplerKind::ddpm;
   if (name == "ddim") return SamplerKind::ddim;
-  return core::make_error(core::ErrorCode::invalid_argument, "unknown sampler '" + std::string(name) +
-                                                                 "'; valid: ddpm, ddim");
+  return core::make_error(core::ErrorCode::invalid_argument,
+                          "unknown sampler '" + std::string(name) + "'; valid: ddpm, ddim");
 }
 
 NoiseSchedule make_schedule(BetaSchedule kind, int num_steps, bool clip_sample, double beta_start, double beta_end) {
@@ -126,8 +126,8 @@ void ddpm_step(const StepCoefs& c, DdpmVariant variant, bool clip, std::span<con
     for (std::size_t i = 0; i < n; ++i) x[i] += c.sigma * z[i];
 }
 
-void ddpm_step(const NoiseSchedule& s, DdpmVariant variant, int t, std::span<const float> eps_hat,
-               std::span<float> x, std::span<const float> z) {
+void ddpm_step(const NoiseSchedule& s, DdpmVariant variant, int t, std::span<const float> eps_hat, std::span<float> x,
+               std::span<const float> z) {
   ddpm_step(ddpm_coefs(s, variant, t), variant, s.clip_sample, eps_hat, x, z);
 }
 

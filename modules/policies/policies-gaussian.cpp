@@ -46,8 +46,7 @@ void GaussianPolicy::act(std::span<const double> obs, int n, std::span<double> a
   emit_actions(net_actions_, n, actions);
 }
 
-void GaussianPolicy::log_prob(std::span<const float> obs, std::span<const float> actions, int n,
-                              std::span<float> out) {
+void GaussianPolicy::log_prob(std::span<const float> obs, std::span<const float> actions, int n, std::span<float> out) {
   if (n == 0) return;
   const int a = spec_.act_dim;
   const auto x = prepare_obs(obs, n);

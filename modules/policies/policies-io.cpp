@@ -28,7 +28,8 @@ core::Expected<void> read_norm(const checkpoint::Checkpoint& c, const std::strin
   const auto* sd = checkpoint::find_tensor(c.normalization, prefix + ".std");
   if (!mean || !sd || mean->dtype != checkpoint::DType::f32 || sd->dtype != checkpoint::DType::f32 ||
       mean->numel() != dim || sd->numel() != dim) {
-    return core::make_error(core::ErrorCode::corrupt, "normalisation tensors " + prefix + ".mean/.std missing or of the wrong size");
+    return core::make_error(core::ErrorCode::corrupt,
+                            "normalisation tensors " + prefix + ".mean/.std missing or of the wrong size");
   }
   out.mean.assign(mean->f32().begin(), mean->f32().end());
   out.std.assign(sd->f32().begin(), sd->f32().end());

@@ -10,9 +10,9 @@ import :policy;
 
 export namespace mimic::policies {
 
-/// The policy as a checkpoint (a DiffusionActor's is diffusion_to_checkpoint's): parameters under the handouts' state_dict names (float32, PyTorch
-/// shapes), the architecture JSON (spec_to_json), and the normalisation statistics as tensors
-/// "obs.mean", "obs.std", "action.mean", "action.std". Optimiser and RNG sections stay empty.
+/// The policy as a checkpoint (a DiffusionActor's is diffusion_to_checkpoint's): parameters under the handouts'
+/// state_dict names (float32, PyTorch shapes), the architecture JSON (spec_to_json), and the normalisation statistics
+/// as tensors "obs.mean", "obs.std", "action.mean", "action.std". Optimiser and RNG sections stay empty.
 checkpoint::Checkpoint to_checkpoint(const Policy& policy, const std::map<std::string, std::string>& metadata = {});
 
 /// Rebuilds a policy from a checkpoint: architecture → make_policy, then every parameter by name

@@ -47,8 +47,8 @@ class GaussianPolicy final : public Policy {
   nn::MlpWorkspace& workspace(int n);
   nn::Mlp trunk_;
   std::unique_ptr<nn::MlpWorkspace> ws_;
-  std::vector<float> out_;   // (n x 2·act_dim)
-  std::vector<float> dout_;  // (n x 2·act_dim)
+  std::vector<float> out_;          // (n x 2·act_dim)
+  std::vector<float> dout_;         // (n x 2·act_dim)
   std::vector<float> net_actions_;  // (n x act_dim)
 };
 

@@ -23,7 +23,8 @@ void Policy::act_active(std::span<const double> obs, int n, std::span<double> ac
   for (int i = 0; i < n; ++i) {
     if (!active[static_cast<std::size_t>(i)]) continue;
     rows.push_back(i);
-    o.insert(o.end(), obs.begin() + static_cast<std::ptrdiff_t>(i) * d, obs.begin() + static_cast<std::ptrdiff_t>(i + 1) * d);
+    o.insert(o.end(), obs.begin() + static_cast<std::ptrdiff_t>(i) * d,
+             obs.begin() + static_cast<std::ptrdiff_t>(i + 1) * d);
     if (mode == ActMode::sample) r.push_back(rngs[static_cast<std::size_t>(i)]);
   }
   for (std::size_t k = 0; k < static_cast<std::size_t>(n) * a; ++k) actions[k] = 0.0;
@@ -62,7 +63,8 @@ std::span<const float> Policy::prepare_obs(std::span<const float> obs, int n) {
   const auto& norm = spec_.obs_norm;
   for (int i = 0; i < n; ++i) {
     for (int k = 0; k < d; ++k) {
-      obs_scratch_[static_cast<std::size_t>(i) * d + k] = (obs[static_cast<std::size_t>(i) * d + k] - norm.mean[k]) / norm.std[k];
+      obs_scratch_[static_cast<std::size_t>(i) * d + k] =
+          (obs[static_cast<std::size_t>(i) * d + k] - norm.mean[k]) / norm.std[k];
     }
   }
   return obs_scratch_;
@@ -76,7 +78,8 @@ std::span<const float> Policy::prepare_actions(std::span<const float> actions, i
   const auto& norm = spec_.act_norm;
   for (int i = 0; i < n; ++i) {
     for (int k = 0; k < a; ++k) {
-      act_scratch_[static_cast<std::size_t>(i) * a + k] = (actions[static_cast<std::size_t>(i) * a + k] - norm.mean[k]) / norm.std[k];
+      act_scratch_[static_cast<std::size_t>(i) * a + k] =
+          (actions[static_cast<std::size_t>(i) * a + k] - norm.mean[k]) / norm.std[k];
     }
   }
   return act_scratch_;
@@ -102,9 +105,12 @@ namespace mimic::policies {
 core::Expected<std::unique_ptr<Policy>> make_policy(const PolicySpec& spec) {
   if (auto ok = validate(spec); !ok) return ok.error();
   switch (spec.kind) {
-    case PolicyKind::mlp: return std::unique_ptr<Policy>(std::make_unique<MlpPolicy>(spec));
-    case PolicyKind::gaussian: return std::unique_ptr<Policy>(std::make_unique<GaussianPolicy>(spec));
-    case PolicyKind::autoregressive: return std::unique_ptr<Policy>(std::make_unique<AutoregressivePolicy>(spec));
+    case PolicyKind::mlp:
+      return std::unique_ptr<Policy>(std::make_unique<MlpPolicy>(spec));
+    case PolicyKind::gaussian:
+      return std::unique_ptr<Policy>(std::make_unique<GaussianPolicy>(spec));
+    case PolicyKind::autoregressive:
+      return std::unique_ptr<Policy>(std::make_unique<AutoregressivePolicy>(spec));
     case PolicyKind::diffusion:
       return core::make_error(core::ErrorCode::invalid_argument,
                               "make_policy: a diffusion policy is built from a DiffusionSpec (make_diffusion_actor) "

@@ -2,11 +2,11 @@ module;
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <nlohmann/json.hpp>
 #include <span>
 #include <string>
 #include <string_view>
 #include <vector>
-#include <nlohmann/json.hpp>
 module mimic.policies;
 import mimic.core;
 import mimic.dist;
@@ -18,10 +18,14 @@ using core::make_error;
 
 std::string_view kind_name(PolicyKind kind) {
   switch (kind) {
-    case PolicyKind::mlp: return "mlp";
-    case PolicyKind::gaussian: return "gaussian";
-    case PolicyKind::autoregressive: return "autoregressive";
-    case PolicyKind::diffusion: return "diffusion";
+    case PolicyKind::mlp:
+      return "mlp";
+    case PolicyKind::gaussian:
+      return "gaussian";
+    case PolicyKind::autoregressive:
+      return "autoregressive";
+    case PolicyKind::diffusion:
+      return "diffusion";
   }
   return "?";
 }
@@ -110,8 +114,12 @@ std::string describe(const PolicySpec& s) {
   };
   std::string text;
   switch (s.kind) {
-    case PolicyKind::mlp: text = "mlp " + mlp(std::to_string(s.obs_dim), s.act_dim); break;
-    case PolicyKind::gaussian: text = "gaussian " + mlp(std::to_string(s.obs_dim), 2 * s.act_dim); break;
+    case PolicyKind::mlp:
+      text = "mlp " + mlp(std::to_string(s.obs_dim), s.act_dim);
+      break;
+    case PolicyKind::gaussian:
+      text = "gaussian " + mlp(std::to_string(s.obs_dim), 2 * s.act_dim);
+      break;
     case PolicyKind::autoregressive:
       text = "autoregressive " + std::to_string(s.act_dim) + " x " + mlp(std::to_string(s.obs_dim) + "+j", s.bins);
       break;
@@ -193,7 +201,7 @@ core::Expected<PolicySpec> spec_from_json(std::string_view text) {
   }
   if (s.kind == PolicyKind::mlp && j.contains("mse_reduction")) {
     s.mse_reduction = j["mse_reduction"].get<std::string>() == "mean_all" ? MseReduction::mean_all
-                                                                           : MseReduction::sum_dims_mean_batch;
+                                                                          : MseReduction::sum_dims_mean_batch;
   }
   return s;
 }

@@ -49,14 +49,14 @@ struct PolicySpec {
   int act_dim = 0;
   int hidden_dim = 128;
   int hidden_depth = 2;
-  dist::GaussianConfig gaussian;                   // gaussian only
-  int bins = 10;                                   // autoregressive only
-  std::vector<float> low;                          // (act_dim) autoregressive bucket range lower bounds
-  std::vector<float> high;                         // (act_dim) upper bounds
-  ArCondition condition = ArCondition::centres;    // autoregressive only
+  dist::GaussianConfig gaussian;                        // gaussian only
+  int bins = 10;                                        // autoregressive only
+  std::vector<float> low;                               // (act_dim) autoregressive bucket range lower bounds
+  std::vector<float> high;                              // (act_dim) upper bounds
+  ArCondition condition = ArCondition::centres;         // autoregressive only
   MseReduction mse_reduction = MseReduction::mean_all;  // mlp only
-  Normalizer obs_norm;                             // optional observation standardisation
-  Normalizer act_norm;                             // optional action standardisation (mlp, gaussian)
+  Normalizer obs_norm;                                  // optional observation standardisation
+  Normalizer act_norm;                                  // optional action standardisation (mlp, gaussian)
 };
 
 /// Checks sizes and ranges; the error names the field.

@@ -10,7 +10,9 @@ import mimic.nn;
 namespace mimic::policies {
 
 core::Expected<void> validate(const UnetConfig& c) {
-  auto bad = [](const std::string& what) { return core::make_error(core::ErrorCode::invalid_argument, "unet: " + what); };
+  auto bad = [](const std::string& what) {
+    return core::make_error(core::ErrorCode::invalid_argument, "unet: " + what);
+  };
   if (c.input_dim <= 0) return bad("input_dim must be positive");
   if (c.global_cond_dim < 0) return bad("global_cond_dim must be >= 0");
   if (c.embed_dim <= 2 || c.embed_dim % 2 != 0) return bad("embed_dim must be even and > 2");

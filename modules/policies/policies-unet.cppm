@@ -17,12 +17,12 @@ export namespace mimic::policies {
 
 /// Architecture of a ConditionalUnet1D. Defaults are MS-DP's ([64, 128, 256], E 64, kernel 5).
 struct UnetConfig {
-  int input_dim = 2;                    // A: action dimension (channels of the sample)
-  int global_cond_dim = 0;              // G = obs_horizon · obs_dim
-  int embed_dim = 64;                   // E: diffusion step embedding
+  int input_dim = 2;                            // A: action dimension (channels of the sample)
+  int global_cond_dim = 0;                      // G = obs_horizon · obs_dim
+  int embed_dim = 64;                           // E: diffusion step embedding
   std::vector<int> down_dims = {64, 128, 256};  // channel widths per level
-  int kernel = 5;                       // residual-block conv kernel
-  int groups = 8;                       // GroupNorm groups
+  int kernel = 5;                               // residual-block conv kernel
+  int groups = 8;                               // GroupNorm groups
 };
 
 /// Checks a config (positive sizes, E even, every width divisible by groups, ≥ 2 levels).
@@ -48,13 +48,13 @@ struct ResBlockParams {
 /// Where every layer lives in the slab, in forward order.
 struct UnetLayout {
   UnetConfig config;
-  int cond_dim = 0;                      // E + G
-  LayerParams emb1, emb2;                // step encoder Linear(E, 4E), Linear(4E, E)
-  std::vector<ResBlockParams> down;      // 2 per level
-  std::vector<LayerParams> downsample;   // levels − 1 (Conv1d k3 s2 p1)
-  std::vector<ResBlockParams> mid;       // 2
-  std::vector<ResBlockParams> up;        // 2 per up level (levels − 1 of them)
-  std::vector<LayerParams> upsample;     // ConvTranspose1d k4 s2 p1, one per up level
+  int cond_dim = 0;                     // E + G
+  LayerParams emb1, emb2;               // step encoder Linear(E, 4E), Linear(4E, E)
+  std::vector<ResBlockParams> down;     // 2 per level
+  std::vector<LayerParams> downsample;  // levels − 1 (Conv1d k3 s2 p1)
+  std::vector<ResBlockParams> mid;      // 2
+  std::vector<ResBlockParams> up;       // 2 per up level (levels − 1 of them)
+  std::vector<LayerParams> upsample;    // ConvTranspose1d k4 s2 p1, one per up level
   LayerParams final_conv, final_gn, final_out;
 };
 
@@ -167,8 +167,8 @@ void conv_fwd(T* out, const T* x, const T* w, const T* b, int batch, int len, in
               int pad, T* scratch);
 // scratch_a and scratch_da: (B·Lout, cin·k) each.
 template <class T>
-void conv_bwd(T* dx, T* dw, T* db, const T* dout, const T* x, const T* w, int batch, int len, int cin, int cout,
-              int k, int stride, int pad, T* scratch_a, T* scratch_da);
+void conv_bwd(T* dx, T* dw, T* db, const T* dout, const T* x, const T* w, int batch, int len, int cin, int cout, int k,
+              int stride, int pad, T* scratch_a, T* scratch_da);
 
 // Stride-1 Conv1d with odd k and padding k/2 (the residual blocks' and the final block's), one GEMM
 // per output position over its valid taps (policies-unet_conv.cpp). pk and dwk: (k·cin·cout) each.
@@ -181,11 +181,11 @@ void same_conv_bwd(T* dx, T* dw, T* db, const T* dout, const T* x, const T* w, i
 
 // ConvTranspose1d, weight (cin, cout, k); out (B, (L−1)·stride − 2·pad + k, cout). scratch: (B·L, cout·k).
 template <class T>
-void convt_fwd(T* out, const T* x, const T* w, const T* b, int batch, int len, int cin, int cout, int k,
-               int stride, int pad, T* scratch);
+void convt_fwd(T* out, const T* x, const T* w, const T* b, int batch, int len, int cin, int cout, int k, int stride,
+               int pad, T* scratch);
 template <class T>
-void convt_bwd(T* dx, T* dw, T* db, const T* dout, const T* x, const T* w, int batch, int len, int cin, int cout,
-               int k, int stride, int pad, T* scratch);
+void convt_bwd(T* dx, T* dw, T* db, const T* dout, const T* x, const T* w, int batch, int len, int cin, int cout, int k,
+               int stride, int pad, T* scratch);
 
 // GroupNorm over (B, L, C) with G groups of C/G channels; mean/rstd (B, G). When `act` is non-null
 // the same pass also writes mish(y) to it (act_add: adds it), saving a pass over the activation.
@@ -219,8 +219,8 @@ void pack_b(float* dst, const float* src, int k, int n, std::ptrdiff_t rs, std::
 void gemm_rows(int m, int n, int k, const float* const* a, const float* bp, const float* bias, float* const* c,
                bool accumulate);
 // The same with bf16 panels (weights rounded to bfloat16, widened to float32 in the kernel).
-void gemm_rows(int m, int n, int k, const float* const* a, const std::uint16_t* bp, const float* bias,
-               float* const* c, bool accumulate);
+void gemm_rows(int m, int n, int k, const float* const* a, const std::uint16_t* bp, const float* bias, float* const* c,
+               bool accumulate);
 // Rounds float32 to bfloat16 (nearest even).
 void to_bf16(std::uint16_t* dst, const float* src, std::size_t n);
 

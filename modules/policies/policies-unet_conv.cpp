@@ -135,8 +135,8 @@ void conv_fwd(T* out, const T* x, const T* w, const T* b, int batch, int len, in
 }
 
 template <class T>
-void conv_bwd(T* dx, T* dw, T* db, const T* dout, const T* x, const T* w, int batch, int len, int cin, int cout,
-              int k, int stride, int pad, T* scratch_a, T* scratch_da) {
+void conv_bwd(T* dx, T* dw, T* db, const T* dout, const T* x, const T* w, int batch, int len, int cin, int cout, int k,
+              int stride, int pad, T* scratch_a, T* scratch_da) {
   const int lout = conv_out_len(len, k, stride, pad);
   const int m = batch * lout, kk = cin * k;
   const bool direct = k == 1 && stride == 1 && pad == 0;
@@ -179,8 +179,8 @@ void convt_fwd(T* out, const T* x, const T* w, const T* b, int batch, int len, i
 }
 
 template <class T>
-void convt_bwd(T* dx, T* dw, T* db, const T* dout, const T* x, const T* w, int batch, int len, int cin, int cout,
-               int k, int stride, int pad, T* scratch) {
+void convt_bwd(T* dx, T* dw, T* db, const T* dout, const T* x, const T* w, int batch, int len, int cin, int cout, int k,
+               int stride, int pad, T* scratch) {
   const int lout = (len - 1) * stride - 2 * pad + k, m = batch * len, nk = cout * k;
   // dY[t, co, j] = dout[t·s − p + j, co] (zero outside): the gather that undoes the scatter.
   for (int bb = 0; bb < batch; ++bb) {
@@ -222,8 +222,9 @@ void same_conv_bwd(T* dx, T* dw, T* db, const T* dout, const T* x, const T* w, i
   for (int t = 0; t < len; ++t) {
     const Taps r = taps(t, len, k);
     tensor::gemm(Trans::yes, Trans::no, (r.j1 - r.j0) * cin, cout, batch, T(1),
-                 x + static_cast<std::ptrdiff_t>(t - p + r.j0) * cin, len * cin, dout + static_cast<std::size_t>(t) * cout,
-                 len * cout, T(1), dwk + static_cast<std::size_t>(r.j0) * cin * cout, cout);
+                 x + static_cast<std::ptrdiff_t>(t - p + r.j0) * cin, len * cin,
+                 dout + static_cast<std::size_t>(t) * cout, len * cout, T(1),
+                 dwk + static_cast<std::size_t>(r.j0) * cin * cout, cout);
   }
   for (int co = 0; co < cout; ++co)
     for (int ci = 0; ci < cin; ++ci) {
@@ -241,14 +242,14 @@ void same_conv_bwd(T* dx, T* dw, T* db, const T* dout, const T* x, const T* w, i
   tap_gemm(dx, dout, pk, batch, len, cout, cin, k, overwrite_dx ? T(0) : T(1), static_cast<const T*>(nullptr));
 }
 
-#define MIMIC_UNET_CONV(T)                                                                                  \
-  template void linear_fwd<T>(T*, const T*, const T*, const T*, int, int, int);                                  \
-  template void linear_bwd<T>(T*, T*, T*, const T*, const T*, const T*, int, int, int);                          \
-  template void conv_fwd<T>(T*, const T*, const T*, const T*, int, int, int, int, int, int, int, T*);            \
+#define MIMIC_UNET_CONV(T)                                                                                        \
+  template void linear_fwd<T>(T*, const T*, const T*, const T*, int, int, int);                                   \
+  template void linear_bwd<T>(T*, T*, T*, const T*, const T*, const T*, int, int, int);                           \
+  template void conv_fwd<T>(T*, const T*, const T*, const T*, int, int, int, int, int, int, int, T*);             \
   template void conv_bwd<T>(T*, T*, T*, const T*, const T*, const T*, int, int, int, int, int, int, int, T*, T*); \
-  template void convt_fwd<T>(T*, const T*, const T*, const T*, int, int, int, int, int, int, int, T*);           \
+  template void convt_fwd<T>(T*, const T*, const T*, const T*, int, int, int, int, int, int, int, T*);            \
   template void convt_bwd<T>(T*, T*, T*, const T*, const T*, const T*, int, int, int, int, int, int, int, T*);    \
-  template void same_conv_fwd<T>(T*, const T*, const T*, const T*, int, int, int, int, int, T*);          \
+  template void same_conv_fwd<T>(T*, const T*, const T*, const T*, int, int, int, int, int, T*);                  \
   template void same_conv_bwd<T>(T*, T*, T*, const T*, const T*, const T*, int, int, int, int, int, T*, T*, bool);
 MIMIC_UNET_CONV(float)
 MIMIC_UNET_CONV(double)

@@ -36,8 +36,8 @@ struct UnetGraphT<T>::Impl {
   std::vector<std::size_t> cat_prev_g;  // gradient node of the tensor concatenated first in up level u
   std::size_t tmp1 = 0, tmp2 = 0, tmp3 = 0, sa = 0, sda = 0, de = 0;
   std::size_t pk = 0, dwk = 0;  // a same-padded conv's tap-major weight and weight gradient
-  std::vector<float> freqs;  // (E/2) sinusoid frequencies (computed in double, stored as float like PyTorch)
-  std::size_t fin_in = 0;  // the final conv block's input
+  std::vector<float> freqs;     // (E/2) sinusoid frequencies (computed in double, stored as float like PyTorch)
+  std::size_t fin_in = 0;       // the final conv block's input
 
   T* p(std::size_t off) { return arena.data() + off; }
 
@@ -74,9 +74,18 @@ struct UnetGraphT<T>::Impl {
       k.cin = rp.conv1.in;
       k.cout = rp.conv1.out;
       const std::size_t n = B * len * k.cout;
-      k.h1 = take(n); k.y1 = take(n); k.a1 = take(n); k.f = take(n);
-      k.h2 = take(n); k.y2 = take(n); k.out = take(n); k.g = take(n);
-      k.m1 = take(B * g); k.r1 = take(B * g); k.m2 = take(B * g); k.r2 = take(B * g);
+      k.h1 = take(n);
+      k.y1 = take(n);
+      k.a1 = take(n);
+      k.f = take(n);
+      k.h2 = take(n);
+      k.y2 = take(n);
+      k.out = take(n);
+      k.g = take(n);
+      k.m1 = take(B * g);
+      k.r1 = take(B * g);
+      k.m2 = take(B * g);
+      k.r2 = take(B * g);
       k.e = take(B * 2 * k.cout);
       max_blc = std::max({max_blc, n, B * len * k.cin});
       max_c = std::max(max_c, k.cout);
@@ -84,8 +93,15 @@ struct UnetGraphT<T>::Impl {
                         static_cast<std::size_t>(rp.conv2.k) * k.cout * k.cout});
       return k;
     };
-    down.clear(); mid.clear(); up.clear(); ds_out.clear(); ds_g.clear(); us_out.clear(); us_g.clear();
-    cat.clear(); cat_g.clear();
+    down.clear();
+    mid.clear();
+    up.clear();
+    ds_out.clear();
+    ds_g.clear();
+    us_out.clear();
+    us_g.clear();
+    cat.clear();
+    cat_g.clear();
     cat_prev_g.assign(static_cast<std::size_t>(levels), 0);
     int len = h;
     for (int l = 0; l < levels; ++l) {
@@ -116,11 +132,19 @@ struct UnetGraphT<T>::Impl {
     }
     const int d0 = c.down_dims[0];
     max_w = std::max(max_w, static_cast<std::size_t>(lay.final_conv.k) * d0 * d0);
-    fc = take(B * len * d0); fy = take(B * len * d0); fa = take(B * len * d0);
-    fm = take(B * g); fr = take(B * g); g_fa = take(B * len * d0); g_h_final = take(B * len * d0);
+    fc = take(B * len * d0);
+    fy = take(B * len * d0);
+    fa = take(B * len * d0);
+    fm = take(B * g);
+    fr = take(B * g);
+    g_fa = take(B * len * d0);
+    g_h_final = take(B * len * d0);
     max_blc = std::max(max_blc, B * len * d0);
-    tmp1 = take(max_blc); tmp2 = take(max_blc); tmp3 = take(max_blc);
-    sa = take(max_col); sda = take(max_col);
+    tmp1 = take(max_blc);
+    tmp2 = take(max_blc);
+    tmp3 = take(max_blc);
+    sa = take(max_col);
+    sda = take(max_col);
     de = take(B * 2 * static_cast<std::size_t>(max_c));
     pk = take(max_w);
     dwk = take(max_w);
@@ -161,8 +185,7 @@ struct UnetGraphT<T>::Impl {
                        p(pk), p(dwk), true);
     T* dE = p(de);
     ops::film_mish_bwd(d1, dE, d3, p(k.a1), p(k.y1), p(k.e), nb, L, co);
-    ops::linear_bwd(p(g_condm), gr + rp.film.w, gr + rp.film.b, dE, p(condm), w + rp.film.w, nb, lay.cond_dim,
-                    2 * co);
+    ops::linear_bwd(p(g_condm), gr + rp.film.w, gr + rp.film.b, dE, p(condm), w + rp.film.w, nb, lay.cond_dim, 2 * co);
     ops::gn_bwd(d2, gr + rp.gn1.w, gr + rp.gn1.b, d1, p(k.h1), p(k.m1), p(k.r1), w + rp.gn1.w, nb, L, co, G, true);
     ops::same_conv_bwd(dx, gr + rp.conv1.w, gr + rp.conv1.b, d2, p(k.in), w + rp.conv1.w, nb, L, ci, co, rp.conv1.k,
                        p(pk), p(dwk));
@@ -192,9 +215,13 @@ template <class T>
 UnetGraphT<T>& UnetGraphT<T>::operator=(UnetGraphT&&) noexcept = default;
 
 template <class T>
-int UnetGraphT<T>::batch() const { return impl_->batch; }
+int UnetGraphT<T>::batch() const {
+  return impl_->batch;
+}
 template <class T>
-int UnetGraphT<T>::horizon() const { return impl_->horizon; }
+int UnetGraphT<T>::horizon() const {
+  return impl_->horizon;
+}
 
 template <class T>
 void UnetGraphT<T>::reserve(int batch, int horizon) {
@@ -206,11 +233,11 @@ void UnetGraphT<T>::reserve(int batch, int horizon) {
 }
 
 template <class T>
-void UnetGraphT<T>::forward(const T* w, const T* x, std::span<const std::int32_t> t, const T* cond_in, int nb,
-                            T* out) {
+void UnetGraphT<T>::forward(const T* w, const T* x, std::span<const std::int32_t> t, const T* cond_in, int nb, T* out) {
   Impl& m = *impl_;
   core::check(nb > 0 && nb <= m.cap, "UnetGraph::forward: batch larger than reserve()");
-  core::check(t.size() == 1 || t.size() == static_cast<std::size_t>(nb), "UnetGraph::forward: t must be (1) or (batch)");
+  core::check(t.size() == 1 || t.size() == static_cast<std::size_t>(nb),
+              "UnetGraph::forward: t must be (1) or (batch)");
   m.batch = nb;
   const auto& c = m.lay.config;
   const int e = c.embed_dim, half = e / 2, H = m.horizon, A = c.input_dim, G = c.global_cond_dim;
@@ -313,11 +340,11 @@ void UnetGraphT<T>::backward(const T* w, T* gr, const T* dout, T* dx) {
 
   // final_conv: Conv1dBlock(d0, d0, k) then Conv1d(d0, A, 1).
   zero(m.g_fa, B * H * d0);
-  ops::conv_bwd(m.p(m.g_fa), gr + m.lay.final_out.w, gr + m.lay.final_out.b, dout, m.p(m.fa), w + m.lay.final_out.w,
-                nb, H, d0, A, 1, 1, 0, m.p(m.sa), m.p(m.sda));
+  ops::conv_bwd(m.p(m.g_fa), gr + m.lay.final_out.w, gr + m.lay.final_out.b, dout, m.p(m.fa), w + m.lay.final_out.w, nb,
+                H, d0, A, 1, 1, 0, m.p(m.sa), m.p(m.sda));
   ops::mish_bwd(m.p(m.tmp1), m.p(m.g_fa), m.p(m.fy), B * H * d0);
-  ops::gn_bwd(m.p(m.tmp2), gr + m.lay.final_gn.w, gr + m.lay.final_gn.b, m.p(m.tmp1), m.p(m.fc), m.p(m.fm),
-              m.p(m.fr), w + m.lay.final_gn.w, nb, H, d0, c.groups, true);
+  ops::gn_bwd(m.p(m.tmp2), gr + m.lay.final_gn.w, gr + m.lay.final_gn.b, m.p(m.tmp1), m.p(m.fc), m.p(m.fm), m.p(m.fr),
+              w + m.lay.final_gn.w, nb, H, d0, c.groups, true);
   const auto& fcp = m.lay.final_conv;
   ops::same_conv_bwd(m.p(m.g_h_final), gr + fcp.w, gr + fcp.b, m.p(m.tmp2), m.p(m.fin_in), w + fcp.w, nb, H, d0, d0,
                      fcp.k, m.p(m.pk), m.p(m.dwk));
@@ -347,8 +374,8 @@ void UnetGraphT<T>::backward(const T* w, T* gr, const T* dout, T* dx) {
     auto& b1 = m.down[2 * l + 1];
     if (l + 1 < levels) {
       const auto& dp = m.lay.downsample[l];
-      ops::conv_bwd(m.p(b1.g), gr + dp.w, gr + dp.b, m.p(m.ds_g[l]), m.p(b1.out), w + dp.w, nb, b1.len, dp.in,
-                    dp.out, 3, 2, 1, m.p(m.sa), m.p(m.sda));
+      ops::conv_bwd(m.p(b1.g), gr + dp.w, gr + dp.b, m.p(m.ds_g[l]), m.p(b1.out), w + dp.w, nb, b1.len, dp.in, dp.out,
+                    3, 2, 1, m.p(m.sa), m.p(m.sda));
     }
     m.block_backward(m.lay.down[2 * l + 1], b1, w, gr, nb);
     m.block_backward(m.lay.down[2 * l], m.down[2 * l], w, gr, nb);

@@ -1,4 +1,5 @@
 module;
+#include <xmmintrin.h>
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
@@ -7,7 +8,6 @@ module;
 #include <memory>
 #include <span>
 #include <vector>
-#include <xmmintrin.h>
 module mimic.policies;
 import mimic.core;
 
@@ -70,7 +70,8 @@ struct UnetInfer::Impl {
     for (int co = 0; co < lp.out; ++co)
       for (int ci = 0; ci < lp.in; ++ci)
         for (int j = 0; j < lp.k; ++j)
-          tmp[(static_cast<std::size_t>(j) * lp.in + ci) * lp.out + co] = src[(static_cast<std::size_t>(co) * lp.in + ci) * lp.k + j];
+          tmp[(static_cast<std::size_t>(j) * lp.in + ci) * lp.out + co] =
+              src[(static_cast<std::size_t>(co) * lp.in + ci) * lp.k + j];
     ops::pack_b(dst.data() + q.off, tmp.data(), q.k, q.n, q.n, 1);
     return q;
   }
@@ -279,14 +280,15 @@ void UnetInfer::forward(const float* x, std::span<const std::int32_t> t, const f
     Ftz() { _mm_setcsr(saved | 0x8040u); }  // FTZ | DAZ
     ~Ftz() { _mm_setcsr(saved); }
   } ftz;
-  core::check(t.size() == 1 || t.size() == static_cast<std::size_t>(nb), "UnetInfer::forward: t must be (1) or (batch)");
+  core::check(t.size() == 1 || t.size() == static_cast<std::size_t>(nb),
+              "UnetInfer::forward: t must be (1) or (batch)");
   const auto& c = m.lay.config;
   const float* w = m.w;
   const int e = c.embed_dim, half = e / 2, H = m.horizon, A = c.input_dim, G = c.global_cond_dim, cd = m.lay.cond_dim;
   const int rows0 = H + 2 * kHalo;
   for (int b = 0; b < nb; ++b)
-    std::memcpy(m.p(m.x_in) + (static_cast<std::size_t>(b) * rows0 + kHalo) * A, x + static_cast<std::size_t>(b) * H * A,
-                static_cast<std::size_t>(H) * A * sizeof(float));
+    std::memcpy(m.p(m.x_in) + (static_cast<std::size_t>(b) * rows0 + kHalo) * A,
+                x + static_cast<std::size_t>(b) * H * A, static_cast<std::size_t>(H) * A * sizeof(float));
   for (int b = 0; b < nb; ++b) {
     const float tv = static_cast<float>(t.size() == 1 ? t[0] : t[static_cast<std::size_t>(b)]);
     float* row = m.p(m.emb0) + static_cast<std::size_t>(b) * e;

@@ -42,8 +42,7 @@ inline void load_row(const std::uint16_t* bp, int p, V16& w0, V16& w1) {
 }
 
 template <int MR, class W>
-void tile(int k, const float* const* a, const W* bp, const float* bias, float* const* c, int ncols,
-          bool accumulate) {
+void tile(int k, const float* const* a, const W* bp, const float* bias, float* const* c, int ncols, bool accumulate) {
   V16 c0[MR], c1[MR];
   const float* ap[MR];
 #pragma unroll
@@ -124,14 +123,30 @@ void gemm_rows_impl(int m, int n, int k, const float* const* a, const W* bp, con
       for (int r = 0; r < mr; ++r) cp[r] = c[m0 + r] + c0;
       const float* const* ar = a + m0;
       switch (mr) {
-        case 8: tile<8>(k, ar, panel, pb, cp, nc, accumulate); break;
-        case 7: tile<7>(k, ar, panel, pb, cp, nc, accumulate); break;
-        case 6: tile<6>(k, ar, panel, pb, cp, nc, accumulate); break;
-        case 5: tile<5>(k, ar, panel, pb, cp, nc, accumulate); break;
-        case 4: tile<4>(k, ar, panel, pb, cp, nc, accumulate); break;
-        case 3: tile<3>(k, ar, panel, pb, cp, nc, accumulate); break;
-        case 2: tile<2>(k, ar, panel, pb, cp, nc, accumulate); break;
-        default: tile<1>(k, ar, panel, pb, cp, nc, accumulate); break;
+        case 8:
+          tile<8>(k, ar, panel, pb, cp, nc, accumulate);
+          break;
+        case 7:
+          tile<7>(k, ar, panel, pb, cp, nc, accumulate);
+          break;
+        case 6:
+          tile<6>(k, ar, panel, pb, cp, nc, accumulate);
+          break;
+        case 5:
+          tile<5>(k, ar, panel, pb, cp, nc, accumulate);
+          break;
+        case 4:
+          tile<4>(k, ar, panel, pb, cp, nc, accumulate);
+          break;
+        case 3:
+          tile<3>(k, ar, panel, pb, cp, nc, accumulate);
+          break;
+        case 2:
+          tile<2>(k, ar, panel, pb, cp, nc, accumulate);
+          break;
+        default:
+          tile<1>(k, ar, panel, pb, cp, nc, accumulate);
+          break;
       }
     }
   }
@@ -144,8 +159,8 @@ void gemm_rows(int m, int n, int k, const float* const* a, const float* bp, cons
   gemm_rows_impl(m, n, k, a, bp, bias, c, accumulate);
 }
 
-void gemm_rows(int m, int n, int k, const float* const* a, const std::uint16_t* bp, const float* bias,
-               float* const* c, bool accumulate) {
+void gemm_rows(int m, int n, int k, const float* const* a, const std::uint16_t* bp, const float* bias, float* const* c,
+               bool accumulate) {
   gemm_rows_impl(m, n, k, a, bp, bias, c, accumulate);
 }
 

@@ -184,8 +184,8 @@ void gn_bwd_rows(T* dx, T* dgamma, T* dbeta, const T* dy, const T* x, const T* m
 }
 
 template <class T>
-void gn_fwd(T* y, T* mean, T* rstd, const T* x, const T* gamma, const T* beta, int batch, int len, int c, int g,
-            T* act, bool act_add) {
+void gn_fwd(T* y, T* mean, T* rstd, const T* x, const T* gamma, const T* beta, int batch, int len, int c, int g, T* act,
+            bool act_add) {
   if (c <= kMaxC) {
     gn_fwd_rows(y, mean, rstd, x, gamma, beta, batch, len, c, g, act, act_add);
     return;
@@ -334,12 +334,12 @@ void mish_bwd(T* dx, const T* dy, const T* x, std::size_t n) {
   }
 }
 
-#define MIMIC_UNET_OPS(T)                                                                                        \
-  template void gn_fwd<T>(T*, T*, T*, const T*, const T*, const T*, int, int, int, int, T*, bool);               \
+#define MIMIC_UNET_OPS(T)                                                                                          \
+  template void gn_fwd<T>(T*, T*, T*, const T*, const T*, const T*, int, int, int, int, T*, bool);                 \
   template void gn_bwd<T>(T*, T*, T*, const T*, const T*, const T*, const T*, const T*, int, int, int, int, bool); \
-  template void film_fwd<T>(T*, const T*, const T*, int, int, int);                                             \
-  template void film_mish_bwd<T>(T*, T*, const T*, const T*, const T*, const T*, int, int, int);                \
-  template void mish_fwd<T>(T*, const T*, std::size_t);                                                          \
+  template void film_fwd<T>(T*, const T*, const T*, int, int, int);                                                \
+  template void film_mish_bwd<T>(T*, T*, const T*, const T*, const T*, const T*, int, int, int);                   \
+  template void mish_fwd<T>(T*, const T*, std::size_t);                                                            \
   template void mish_bwd<T>(T*, const T*, const T*, std::size_t);
 MIMIC_UNET_OPS(float)
 MIMIC_UNET_OPS(double)

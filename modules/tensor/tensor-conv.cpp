@@ -77,9 +77,8 @@ void conv_scatter(const ConvDims& d, T* dx, const T* dy, const T* w) {
       if (r.hi <= r.lo) continue;
       // C[t, i] = dx[b, i, t·s + k − p] += A'[t, o] = dy[b, o, t] times B'[o, i] = wk[k][o][i]. Distinct
       // t of one tap hit distinct positions, so one GEMM never writes an element twice.
-      gemm_strided(int(r.hi - r.lo), int(I), int(O), T(1), dy + b * O * d.out_len + r.lo, 1, d.out_len,
-                   wk + k * O * I, I, 1, T(1), dx + b * I * d.in_len + r.lo * d.stride + k - d.padding, d.stride,
-                   d.in_len);
+      gemm_strided(int(r.hi - r.lo), int(I), int(O), T(1), dy + b * O * d.out_len + r.lo, 1, d.out_len, wk + k * O * I,
+                   I, 1, T(1), dx + b * I * d.in_len + r.lo * d.stride + k - d.padding, d.stride, d.in_len);
     }
   }
 }
@@ -97,8 +96,8 @@ void conv_wgrad(const ConvDims& d, T* dw, const T* dy, const T* x) {
       if (r.hi <= r.lo) continue;
       // C[o, i] += A'[o, t] = dy[b, o, t] times B'[t, i] = x[b, i, t·s + k − p].
       gemm_strided(int(O), int(I), int(r.hi - r.lo), T(1), dy + b * O * d.out_len + r.lo, d.out_len, 1,
-                   x + b * I * d.in_len + r.lo * d.stride + k - d.padding, d.stride, d.in_len, T(1),
-                   acc + k * O * I, I, 1);
+                   x + b * I * d.in_len + r.lo * d.stride + k - d.padding, d.stride, d.in_len, T(1), acc + k * O * I, I,
+                   1);
     }
   }
   for (I64 o = 0; o < O; ++o)
@@ -163,8 +162,7 @@ void conv1d_forward(View<T> out, In<T> x, In<T> w, In<T> bias, int stride, int p
 }
 
 template <class T>
-void conv1d_backward(View<T> dx, View<T> dw, View<T> dbias, In<T> dout, In<T> x, In<T> w,
-                     int stride, int padding) {
+void conv1d_backward(View<T> dx, View<T> dw, View<T> dbias, In<T> dout, In<T> x, In<T> w, int stride, int padding) {
   const ConvDims d = conv_dims(dout.shape, x.shape, w.shape, stride, padding, "conv1d_backward");
   if (dbias.data != nullptr) bias_grad<T>(dbias, dout);
   if (dx.data != nullptr) {
@@ -180,8 +178,7 @@ void conv1d_backward(View<T> dx, View<T> dw, View<T> dbias, In<T> dout, In<T> x,
 // conv_transpose1d(x, w) with w (I_T, O_T, K) is the input gradient of a conv1d whose weight is w
 // read as (out = I_T, in = O_T, K), whose output is x and whose input is the transpose's output.
 template <class T>
-void conv_transpose1d_forward(View<T> out, In<T> x, In<T> w, In<T> bias, int stride,
-                              int padding) {
+void conv_transpose1d_forward(View<T> out, In<T> x, In<T> w, In<T> bias, int stride, int padding) {
   check_shapes(out.rank() == 3 && x.rank() == 3 && w.rank() == 3 && w.shape[0] == x.shape[1],
                "conv_transpose1d_forward", "x (B, Cin, L) and w (Cin, Cout, K) disagree (x, w)", x.shape, w.shape);
   const I64 lout = conv_transpose1d_out_length(x.shape[2], w.shape[2], stride, padding);
@@ -193,8 +190,8 @@ void conv_transpose1d_forward(View<T> out, In<T> x, In<T> w, In<T> bias, int str
 }
 
 template <class T>
-void conv_transpose1d_backward(View<T> dx, View<T> dw, View<T> dbias, In<T> dout, In<T> x,
-                               In<T> w, int stride, int padding) {
+void conv_transpose1d_backward(View<T> dx, View<T> dw, View<T> dbias, In<T> dout, In<T> x, In<T> w, int stride,
+                               int padding) {
   const ConvDims d = conv_dims(x.shape, dout.shape, w.shape, stride, padding, "conv_transpose1d_backward");
   if (dbias.data != nullptr) bias_grad<T>(dbias, dout);
   if (dx.data != nullptr) {
@@ -207,13 +204,11 @@ void conv_transpose1d_backward(View<T> dx, View<T> dw, View<T> dbias, In<T> dout
   }
 }
 
-#define MIMIC_TENSOR_CONV(T)                                                                                       \
-  template void conv1d_forward<T>(View<T>, In<T>, In<T>, In<T>, int, int);                 \
-  template void conv1d_backward<T>(View<T>, View<T>, View<T>, In<T>, In<T>, In<T>, int,    \
-                                   int);                                                                           \
-  template void conv_transpose1d_forward<T>(View<T>, In<T>, In<T>, In<T>, int, int);       \
-  template void conv_transpose1d_backward<T>(View<T>, View<T>, View<T>, In<T>, In<T>,              \
-                                             In<T>, int, int);
+#define MIMIC_TENSOR_CONV(T)                                                                  \
+  template void conv1d_forward<T>(View<T>, In<T>, In<T>, In<T>, int, int);                    \
+  template void conv1d_backward<T>(View<T>, View<T>, View<T>, In<T>, In<T>, In<T>, int, int); \
+  template void conv_transpose1d_forward<T>(View<T>, In<T>, In<T>, In<T>, int, int);          \
+  template void conv_transpose1d_backward<T>(View<T>, View<T>, View<T>, In<T>, In<T>, In<T>, int, int);
 
 MIMIC_TENSOR_CONV(float)
 MIMIC_TENSOR_CONV(double)

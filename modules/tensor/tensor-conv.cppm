@@ -22,28 +22,26 @@ template <class T>
 void conv1d_forward(View<T> out, In<T> x, In<T> w, In<T> bias, int stride, int padding);
 /// Backward of conv1d given dout (B, Cout, Lout): dx (B, Cin, L) +=, dw (Cout, Cin, K) +=, dbias (Cout) +=.
 template <class T>
-void conv1d_backward(View<T> dx, View<T> dw, View<T> dbias, In<T> dout, In<T> x, In<T> w,
-                     int stride, int padding);
+void conv1d_backward(View<T> dx, View<T> dw, View<T> dbias, In<T> dout, In<T> x, In<T> w, int stride, int padding);
 
 /// out (B, Cout, Lout) = conv_transpose1d(x (B, Cin, L), w (Cin, Cout, K)) + bias (Cout or empty).
 template <class T>
-void conv_transpose1d_forward(View<T> out, In<T> x, In<T> w, In<T> bias, int stride,
-                              int padding);
+void conv_transpose1d_forward(View<T> out, In<T> x, In<T> w, In<T> bias, int stride, int padding);
 /// Backward of conv_transpose1d given dout (B, Cout, Lout): dx (B, Cin, L) +=, dw (Cin, Cout, K) +=, dbias +=.
 template <class T>
-void conv_transpose1d_backward(View<T> dx, View<T> dw, View<T> dbias, In<T> dout, In<T> x,
-                               In<T> w, int stride, int padding);
+void conv_transpose1d_backward(View<T> dx, View<T> dw, View<T> dbias, In<T> dout, In<T> x, In<T> w, int stride,
+                               int padding);
 
 /// GroupNorm over x (B, C) or (B, C, L): per sample and group of C/G channels, statistics over
 /// (C/G × L) with the biased variance, then out = (x − μ)·rstd·gamma[c] + beta[c]. Writes mean and
 /// rstd = 1/√(σ² + eps), both (B, G), for the backward. gamma/beta (C) may be empty (1 and 0).
 template <class T>
-void group_norm_forward(View<T> out, View<T> mean, View<T> rstd, In<T> x, In<T> gamma,
-                        In<T> beta, int groups, T eps = T(1e-5));
+void group_norm_forward(View<T> out, View<T> mean, View<T> rstd, In<T> x, In<T> gamma, In<T> beta, int groups,
+                        T eps = T(1e-5));
 /// Backward of group_norm_forward: dx +=, dgamma (C) +=, dbeta (C) +=, from dout, x and the saved
 /// mean/rstd (B, G).
 template <class T>
-void group_norm_backward(View<T> dx, View<T> dgamma, View<T> dbeta, In<T> dout, In<T> x,
-                         In<T> mean, In<T> rstd, In<T> gamma, int groups);
+void group_norm_backward(View<T> dx, View<T> dgamma, View<T> dbeta, In<T> dout, In<T> x, In<T> mean, In<T> rstd,
+                         In<T> gamma, int groups);
 
 }  // namespace mimic::tensor

@@ -24,7 +24,6 @@ namespace {
 
 using namespace simd;
 
-
 // acc (MR x NR) = A'[0:MR, 0:kc] · B'[0:kc, 0:NR] with A' read through strides and B' rows ldb apart.
 template <class T, int MR>
 inline void micro_kernel(int kc, const T* a, Index a_rs, Index a_cs, const T* b, Index ldb, Vec<T> (&acc)[kMR][2]) {
@@ -89,8 +88,8 @@ constexpr auto make_tiles(std::integer_sequence<int, R...>) {
 
 // C (m x n) = alpha·A'·B' + beta·C over one k block (kc ≤ kKC); B' (kc x n) has unit column stride.
 template <class T>
-void gemm_block(int m, int n, int kc, T alpha, const T* a, Index a_rs, Index a_cs, const T* b, Index ldb, T beta,
-                T* c, Out o) {
+void gemm_block(int m, int n, int kc, T alpha, const T* a, Index a_rs, Index a_cs, const T* b, Index ldb, T beta, T* c,
+                Out o) {
   static constexpr auto tiles = make_tiles<T>(std::make_integer_sequence<int, kMR>{});
   alignas(64) T edge[kKC * kNR<T>];  // the last, partial column sliver of B', zero padded
   for (int ic = 0; ic < m; ic += kMC) {
@@ -149,8 +148,8 @@ void gemm_unit_b(int m, int n, int k, T alpha, const T* a, Index a_rs, Index a_c
 // The general driver: C = alpha·A'·B' + beta·C for any element strides of A' (m x k), B' (k x n)
 // and C (m x n).
 template <class T>
-void strided_impl(int m, int n, int k, T alpha, const T* a, Index a_rs, Index a_cs, const T* b, Index b_rs,
-                  Index b_cs, T beta, T* c, Out o) {
+void strided_impl(int m, int n, int k, T alpha, const T* a, Index a_rs, Index a_cs, const T* b, Index b_rs, Index b_cs,
+                  T beta, T* c, Out o) {
   if (m == 0 || n == 0) return;
   if (k == 0 || alpha == T(0)) {
     for (int i = 0; i < m; ++i)
@@ -220,8 +219,8 @@ void gemm(Trans ta, Trans tb, int m, int n, int k, double alpha, const double* a
           double beta, double* c, int ldc) {
   gemm_impl<double>(ta, tb, m, n, k, alpha, a, lda, b, ldb, beta, c, ldc);
 }
-void gemm_strided(int m, int n, int k, float alpha, const float* a, Index a_rs, Index a_cs, const float* b,
-                  Index b_rs, Index b_cs, float beta, float* c, Index c_rs, Index c_cs) {
+void gemm_strided(int m, int n, int k, float alpha, const float* a, Index a_rs, Index a_cs, const float* b, Index b_rs,
+                  Index b_cs, float beta, float* c, Index c_rs, Index c_cs) {
   strided_impl<float>(m, n, k, alpha, a, a_rs, a_cs, b, b_rs, b_cs, beta, c, Out{c_rs, c_cs});
 }
 void gemm_strided(int m, int n, int k, double alpha, const double* a, Index a_rs, Index a_cs, const double* b,

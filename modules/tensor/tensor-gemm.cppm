@@ -33,8 +33,8 @@ using Index = std::ptrdiff_t;
 
 // C = alpha·A'·B' + beta·C where element (i, p) of A' is a[i·a_rs + p·a_cs], (p, j) of B' is
 // b[p·b_rs + j·b_cs] and (i, j) of C is c[i·c_rs + j·c_cs]. Any strides; no aliasing of C.
-void gemm_strided(int m, int n, int k, float alpha, const float* a, Index a_rs, Index a_cs, const float* b,
-                  Index b_rs, Index b_cs, float beta, float* c, Index c_rs, Index c_cs);
+void gemm_strided(int m, int n, int k, float alpha, const float* a, Index a_rs, Index a_cs, const float* b, Index b_rs,
+                  Index b_cs, float beta, float* c, Index c_rs, Index c_cs);
 void gemm_strided(int m, int n, int k, double alpha, const double* a, Index a_rs, Index a_cs, const double* b,
                   Index b_rs, Index b_cs, double beta, double* c, Index c_rs, Index c_cs);
 

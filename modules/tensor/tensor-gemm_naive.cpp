@@ -9,8 +9,8 @@ namespace mimic::tensor {
 namespace {
 
 template <class T>
-void gemm_naive_impl(Trans ta, Trans tb, int m, int n, int k, T alpha, const T* a, int lda, const T* b, int ldb,
-                     T beta, T* c, int ldc) {
+void gemm_naive_impl(Trans ta, Trans tb, int m, int n, int k, T alpha, const T* a, int lda, const T* b, int ldb, T beta,
+                     T* c, int ldc) {
   for (int i = 0; i < m; ++i) {
     for (int j = 0; j < n; ++j) {
       T s = 0;

@@ -34,15 +34,15 @@ MatDims op_dims(const Shape& s, Trans t) {  // sizes of op(X) for the last two a
 
 template <class T>
 void matmul(View<T> out, In<T> a, In<T> b, Trans ta, Trans tb, bool accumulate) {
-  check_shapes(a.rank() == 2 && b.rank() == 2 && out.rank() == 2, "matmul", "operands must be rank 2 (a, b)",
-               a.shape, b.shape);
+  check_shapes(a.rank() == 2 && b.rank() == 2 && out.rank() == 2, "matmul", "operands must be rank 2 (a, b)", a.shape,
+               b.shape);
   const MatDims da = op_dims(a.shape, ta), db = op_dims(b.shape, tb);
   check_shapes(da.cols == db.rows, "matmul", "inner sizes differ (a, b)", a.shape, b.shape);
   check_shapes(out.shape == Shape{da.rows, db.cols}, "matmul", "out does not match op(a)·op(b) (out, a)", out.shape,
                a.shape);
-  gemm(ta, tb, as_int(da.rows, "matmul: m"), as_int(db.cols, "matmul: n"), as_int(da.cols, "matmul: k"), T(1),
-       a.data, std::max(1, int(a.shape[1])), b.data, std::max(1, int(b.shape[1])), accumulate ? T(1) : T(0),
-       out.data, std::max(1, int(db.cols)));
+  gemm(ta, tb, as_int(da.rows, "matmul: m"), as_int(db.cols, "matmul: n"), as_int(da.cols, "matmul: k"), T(1), a.data,
+       std::max(1, int(a.shape[1])), b.data, std::max(1, int(b.shape[1])), accumulate ? T(1) : T(0), out.data,
+       std::max(1, int(db.cols)));
 }
 
 template <class T>
@@ -53,8 +53,8 @@ void bmm(View<T> out, In<T> a, In<T> b, Trans ta, Trans tb, bool accumulate) {
   check_shapes(b.rank() == 2 || b.shape[0] == batch, "bmm", "batch sizes differ (a, b)", a.shape, b.shape);
   const MatDims da = op_dims(a.shape, ta), db = op_dims(b.shape, tb);
   check_shapes(da.cols == db.rows, "bmm", "inner sizes differ (a, b)", a.shape, b.shape);
-  check_shapes(out.shape == Shape{batch, da.rows, db.cols}, "bmm", "out does not match op(a)·op(b) (out, a)",
-               out.shape, a.shape);
+  check_shapes(out.shape == Shape{batch, da.rows, db.cols}, "bmm", "out does not match op(a)·op(b) (out, a)", out.shape,
+               a.shape);
   const I64 sa = a.shape[1] * a.shape[2], sb = b.rank() == 3 ? b.shape[1] * b.shape[2] : 0;
   const I64 so = da.rows * db.cols;
   for (I64 i = 0; i < batch; ++i) {
@@ -190,8 +190,8 @@ void gather_rows_backward(View<T> dx, In<T> dy, std::span<const I64> index) {
 
 template <class T>
 void gather_last(View<T> out, In<T> x, std::span<const I64> index) {
-  check_shapes(x.rank() >= 1 && out.numel() == x.shape.outer(-1) && I64(index.size()) == out.numel(),
-               "gather_last", "out and index need one entry per row of x (out, x)", out.shape, x.shape);
+  check_shapes(x.rank() >= 1 && out.numel() == x.shape.outer(-1) && I64(index.size()) == out.numel(), "gather_last",
+               "out and index need one entry per row of x (out, x)", out.shape, x.shape);
   const I64 n = x.shape[-1];
   for (std::size_t r = 0; r < index.size(); ++r) {
     core::check(index[r] >= 0 && index[r] < n, "gather_last: index out of range");
@@ -241,19 +241,19 @@ void log_softmax_backward(View<T> dx, In<T> y, In<T> dy) {
   }
 }
 
-#define MIMIC_TENSOR_LAYOUT(T)                                                                          \
-  template void matmul<T>(View<T>, In<T>, In<T>, Trans, Trans, bool);                   \
-  template void bmm<T>(View<T>, In<T>, In<T>, Trans, Trans, bool);                      \
-  template void linear<T>(View<T>, In<T>, In<T>, In<T>);                        \
-  template void transpose<T>(View<T>, In<T>, bool);                                             \
-  template void concat<T>(View<T>, std::span<const In<T>>, int);                                \
-  template void slice<T>(View<T>, In<T>, int, I64, bool);                                       \
-  template void slice_backward<T>(View<T>, In<T>, int, I64);                                    \
-  template void gather_rows<T>(View<T>, In<T>, std::span<const I64>);                           \
-  template void gather_rows_backward<T>(View<T>, In<T>, std::span<const I64>);                  \
-  template void gather_last<T>(View<T>, In<T>, std::span<const I64>);                           \
-  template void gather_last_backward<T>(View<T>, In<T>, std::span<const I64>);                  \
-  template void log_softmax<T>(View<T>, In<T>);                                                 \
+#define MIMIC_TENSOR_LAYOUT(T)                                                 \
+  template void matmul<T>(View<T>, In<T>, In<T>, Trans, Trans, bool);          \
+  template void bmm<T>(View<T>, In<T>, In<T>, Trans, Trans, bool);             \
+  template void linear<T>(View<T>, In<T>, In<T>, In<T>);                       \
+  template void transpose<T>(View<T>, In<T>, bool);                            \
+  template void concat<T>(View<T>, std::span<const In<T>>, int);               \
+  template void slice<T>(View<T>, In<T>, int, I64, bool);                      \
+  template void slice_backward<T>(View<T>, In<T>, int, I64);                   \
+  template void gather_rows<T>(View<T>, In<T>, std::span<const I64>);          \
+  template void gather_rows_backward<T>(View<T>, In<T>, std::span<const I64>); \
+  template void gather_last<T>(View<T>, In<T>, std::span<const I64>);          \
+  template void gather_last_backward<T>(View<T>, In<T>, std::span<const I64>); \
+  template void log_softmax<T>(View<T>, In<T>);                                \
   template void log_softmax_backward<T>(View<T>, In<T>, In<T>);
 
 MIMIC_TENSOR_LAYOUT(float)

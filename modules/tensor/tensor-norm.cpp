@@ -27,8 +27,7 @@ GroupDims group_dims(const Shape& x, int groups, const char* op) {
 }  // namespace
 
 template <class T>
-void group_norm_forward(View<T> out, View<T> mean, View<T> rstd, In<T> x, In<T> gamma,
-                        In<T> beta, int groups, T eps) {
+void group_norm_forward(View<T> out, View<T> mean, View<T> rstd, In<T> x, In<T> gamma, In<T> beta, int groups, T eps) {
   const GroupDims d = group_dims(x.shape, groups, "group_norm_forward");
   check_shapes(out.shape == x.shape, "group_norm_forward", "out and x differ", out.shape, x.shape);
   check_shapes(mean.shape == Shape{d.batch, d.groups} && rstd.shape == mean.shape, "group_norm_forward",
@@ -63,8 +62,8 @@ void group_norm_forward(View<T> out, View<T> mean, View<T> rstd, In<T> x, In<T> 
 }
 
 template <class T>
-void group_norm_backward(View<T> dx, View<T> dgamma, View<T> dbeta, In<T> dout, In<T> x,
-                         In<T> mean, In<T> rstd, In<T> gamma, int groups) {
+void group_norm_backward(View<T> dx, View<T> dgamma, View<T> dbeta, In<T> dout, In<T> x, In<T> mean, In<T> rstd,
+                         In<T> gamma, int groups) {
   const GroupDims d = group_dims(x.shape, groups, "group_norm_backward");
   check_shapes(dout.shape == x.shape, "group_norm_backward", "dout and x differ", dout.shape, x.shape);
   check_shapes(mean.shape == Shape{d.batch, d.groups} && rstd.shape == mean.shape, "group_norm_backward",
@@ -75,8 +74,8 @@ void group_norm_backward(View<T> dx, View<T> dgamma, View<T> dbeta, In<T> dout, 
     check_shapes(dgamma.shape == Shape{d.channels}, "group_norm_backward", "dgamma must be (C) (dgamma, x)",
                  dgamma.shape, x.shape);
   if (dbeta.data != nullptr)
-    check_shapes(dbeta.shape == Shape{d.channels}, "group_norm_backward", "dbeta must be (C) (dbeta, x)",
-                 dbeta.shape, x.shape);
+    check_shapes(dbeta.shape == Shape{d.channels}, "group_norm_backward", "dbeta must be (C) (dbeta, x)", dbeta.shape,
+                 x.shape);
   const I64 n = d.per_group * d.spatial;
   for (I64 b = 0; b < d.batch; ++b) {
     for (I64 g = 0; g < d.groups; ++g) {
@@ -115,14 +114,13 @@ void group_norm_backward(View<T> dx, View<T> dgamma, View<T> dbeta, In<T> dout, 
   }
 }
 
-template void group_norm_forward<float>(View<float>, View<float>, View<float>, In<float>, In<float>,
-                                        In<float>, int, float);
-template void group_norm_forward<double>(View<double>, View<double>, View<double>, In<double>,
-                                         In<double>, In<double>, int, double);
-template void group_norm_backward<float>(View<float>, View<float>, View<float>, In<float>, In<float>,
-                                         In<float>, In<float>, In<float>, int);
-template void group_norm_backward<double>(View<double>, View<double>, View<double>, In<double>,
-                                          In<double>, In<double>, In<double>,
-                                          In<double>, int);
+template void group_norm_forward<float>(View<float>, View<float>, View<float>, In<float>, In<float>, In<float>, int,
+                                        float);
+template void group_norm_forward<double>(View<double>, View<double>, View<double>, In<double>, In<double>, In<double>,
+                                         int, double);
+template void group_norm_backward<float>(View<float>, View<float>, View<float>, In<float>, In<float>, In<float>,
+                                         In<float>, In<float>, int);
+template void group_norm_backward<double>(View<double>, View<double>, View<double>, In<double>, In<double>, In<double>,
+                                          In<double>, In<double>, int);
 
 }  // namespace mimic::tensor

@@ -90,11 +90,11 @@ void reduce_axis(View<T> out, In<T> x, int axis, T scale, bool accumulate, const
         const T* xp = x.data + (o * n + a) * inner + i0;
         for (I64 i = 0; i < len; ++i) tmp[i] += xp[i];
       }
-      T* op = out.data + o * inner + i0;
+      T* dst = out.data + o * inner + i0;
       if (accumulate) {
-        for (I64 i = 0; i < len; ++i) op[i] += scale * tmp[i];
+        for (I64 i = 0; i < len; ++i) dst[i] += scale * tmp[i];
       } else {
-        for (I64 i = 0; i < len; ++i) op[i] = scale * tmp[i];
+        for (I64 i = 0; i < len; ++i) dst[i] = scale * tmp[i];
       }
     }
   }
@@ -107,12 +107,18 @@ void binary(Binary op, View<T> out, In<T> a, In<T> b) {
   check_shapes(broadcasts_to<T>(a.shape, out.shape), "binary", "a does not broadcast to out", a.shape, out.shape);
   check_shapes(broadcasts_to<T>(b.shape, out.shape), "binary", "b does not broadcast to out", b.shape, out.shape);
   switch (op) {
-    case Binary::add: return apply_binary(out, a, b, [](T u, T v) { return u + v; });
-    case Binary::sub: return apply_binary(out, a, b, [](T u, T v) { return u - v; });
-    case Binary::mul: return apply_binary(out, a, b, [](T u, T v) { return u * v; });
-    case Binary::div: return apply_binary(out, a, b, [](T u, T v) { return u / v; });
-    case Binary::max: return apply_binary(out, a, b, [](T u, T v) { return u > v ? u : v; });
-    case Binary::min: return apply_binary(out, a, b, [](T u, T v) { return u < v ? u : v; });
+    case Binary::add:
+      return apply_binary(out, a, b, [](T u, T v) { return u + v; });
+    case Binary::sub:
+      return apply_binary(out, a, b, [](T u, T v) { return u - v; });
+    case Binary::mul:
+      return apply_binary(out, a, b, [](T u, T v) { return u * v; });
+    case Binary::div:
+      return apply_binary(out, a, b, [](T u, T v) { return u / v; });
+    case Binary::max:
+      return apply_binary(out, a, b, [](T u, T v) { return u > v ? u : v; });
+    case Binary::min:
+      return apply_binary(out, a, b, [](T u, T v) { return u < v ? u : v; });
   }
 }
 
@@ -137,17 +143,28 @@ template <class T>
 void unary(Unary op, View<T> out, In<T> x) {
   check_shapes(out.shape == x.shape, "unary", "out and x differ", out.shape, x.shape);
   switch (op) {
-    case Unary::neg: return apply_unary(out, x, [](T v) { return -v; });
-    case Unary::exp: return apply_unary(out, x, [](T v) { return std::exp(v); });
-    case Unary::log: return apply_unary(out, x, [](T v) { return std::log(v); });
-    case Unary::tanh: return apply_unary(out, x, [](T v) { return std::tanh(v); });
-    case Unary::relu: return apply_unary(out, x, [](T v) { return v > T(0) ? v : T(0); });
-    case Unary::sigmoid: return apply_unary(out, x, [](T v) { return sigmoid_of(v); });
-    case Unary::softplus: return apply_unary(out, x, [](T v) { return softplus_of(v); });
-    case Unary::mish: return apply_unary(out, x, [](T v) { return v * std::tanh(softplus_of(v)); });
-    case Unary::square: return apply_unary(out, x, [](T v) { return v * v; });
-    case Unary::sqrt: return apply_unary(out, x, [](T v) { return std::sqrt(v); });
-    case Unary::abs: return apply_unary(out, x, [](T v) { return std::abs(v); });
+    case Unary::neg:
+      return apply_unary(out, x, [](T v) { return -v; });
+    case Unary::exp:
+      return apply_unary(out, x, [](T v) { return std::exp(v); });
+    case Unary::log:
+      return apply_unary(out, x, [](T v) { return std::log(v); });
+    case Unary::tanh:
+      return apply_unary(out, x, [](T v) { return std::tanh(v); });
+    case Unary::relu:
+      return apply_unary(out, x, [](T v) { return v > T(0) ? v : T(0); });
+    case Unary::sigmoid:
+      return apply_unary(out, x, [](T v) { return sigmoid_of(v); });
+    case Unary::softplus:
+      return apply_unary(out, x, [](T v) { return softplus_of(v); });
+    case Unary::mish:
+      return apply_unary(out, x, [](T v) { return v * std::tanh(softplus_of(v)); });
+    case Unary::square:
+      return apply_unary(out, x, [](T v) { return v * v; });
+    case Unary::sqrt:
+      return apply_unary(out, x, [](T v) { return std::sqrt(v); });
+    case Unary::abs:
+      return apply_unary(out, x, [](T v) { return std::abs(v); });
   }
 }
 
@@ -157,24 +174,32 @@ void unary_backward(Unary op, View<T> dx, In<T> x, In<T> y, In<T> dy) {
   check_shapes(dy.shape == x.shape, "unary_backward", "dy and x differ", dy.shape, x.shape);
   check_shapes(y.shape == x.shape, "unary_backward", "y and x differ", y.shape, x.shape);
   switch (op) {
-    case Unary::neg: return apply_unary_backward(dx, x, y, dy, [](T, T, T g) { return -g; });
-    case Unary::exp: return apply_unary_backward(dx, x, y, dy, [](T, T v, T g) { return g * v; });
-    case Unary::log: return apply_unary_backward(dx, x, y, dy, [](T u, T, T g) { return g / u; });
-    case Unary::tanh: return apply_unary_backward(dx, x, y, dy, [](T, T v, T g) { return g * (T(1) - v * v); });
-    case Unary::relu: return apply_unary_backward(dx, x, y, dy, [](T u, T, T g) { return u > T(0) ? g : T(0); });
-    case Unary::sigmoid: return apply_unary_backward(dx, x, y, dy, [](T, T v, T g) { return g * v * (T(1) - v); });
-    case Unary::softplus: return apply_unary_backward(dx, x, y, dy, [](T u, T, T g) { return g * sigmoid_of(u); });
+    case Unary::neg:
+      return apply_unary_backward(dx, x, y, dy, [](T, T, T g) { return -g; });
+    case Unary::exp:
+      return apply_unary_backward(dx, x, y, dy, [](T, T v, T g) { return g * v; });
+    case Unary::log:
+      return apply_unary_backward(dx, x, y, dy, [](T u, T, T g) { return g / u; });
+    case Unary::tanh:
+      return apply_unary_backward(dx, x, y, dy, [](T, T v, T g) { return g * (T(1) - v * v); });
+    case Unary::relu:
+      return apply_unary_backward(dx, x, y, dy, [](T u, T, T g) { return u > T(0) ? g : T(0); });
+    case Unary::sigmoid:
+      return apply_unary_backward(dx, x, y, dy, [](T, T v, T g) { return g * v * (T(1) - v); });
+    case Unary::softplus:
+      return apply_unary_backward(dx, x, y, dy, [](T u, T, T g) { return g * sigmoid_of(u); });
     case Unary::mish:
       // d/dx x·tanh(sp(x)) = tanh(sp) + x·sech²(sp)·σ(x), since sp'(x) = σ(x).
       return apply_unary_backward(dx, x, y, dy, [](T u, T, T g) {
         const T t = std::tanh(softplus_of(u));
         return g * (t + u * (T(1) - t * t) * sigmoid_of(u));
       });
-    case Unary::square: return apply_unary_backward(dx, x, y, dy, [](T u, T, T g) { return g * T(2) * u; });
-    case Unary::sqrt: return apply_unary_backward(dx, x, y, dy, [](T, T v, T g) { return g / (T(2) * v); });
+    case Unary::square:
+      return apply_unary_backward(dx, x, y, dy, [](T u, T, T g) { return g * T(2) * u; });
+    case Unary::sqrt:
+      return apply_unary_backward(dx, x, y, dy, [](T, T v, T g) { return g / (T(2) * v); });
     case Unary::abs:
-      return apply_unary_backward(dx, x, y, dy,
-                                  [](T u, T, T g) { return u > T(0) ? g : (u < T(0) ? -g : T(0)); });
+      return apply_unary_backward(dx, x, y, dy, [](T u, T, T g) { return u > T(0) ? g : (u < T(0) ? -g : T(0)); });
   }
 }
 
@@ -186,8 +211,7 @@ void clamp(View<T> out, In<T> x, T lo, T hi) {
 
 template <class T>
 void clamp_backward(View<T> dx, In<T> x, In<T> dy, T lo, T hi) {
-  check_shapes(dx.shape == x.shape && dy.shape == x.shape, "clamp_backward", "dx/dy and x differ", dx.shape,
-               x.shape);
+  check_shapes(dx.shape == x.shape && dy.shape == x.shape, "clamp_backward", "dx/dy and x differ", dx.shape, x.shape);
   apply_unary_backward(dx, x, x, dy, [lo, hi](T u, T, T g) { return u >= lo && u <= hi ? g : T(0); });
 }
 
@@ -283,8 +307,7 @@ void broadcast_axis(View<T> out, In<T> x, int axis, T scale, bool accumulate) {
 
 template <class T>
 void reduce_leading(View<T> out, In<T> x, bool accumulate) {
-  check_shapes(broadcasts_to<T>(out.shape, x.shape), "reduce_leading", "out is not a suffix of x", out.shape,
-               x.shape);
+  check_shapes(broadcasts_to<T>(out.shape, x.shape), "reduce_leading", "out is not a suffix of x", out.shape, x.shape);
   const I64 n = out.numel(), rows = n == 0 ? 0 : x.numel() / n;
   if (!accumulate) fill<T>(out, T(0));
   for (I64 r = 0; r < rows; ++r) {
@@ -308,27 +331,27 @@ void broadcast_leading(View<T> out, In<T> x, bool accumulate) {
   }
 }
 
-#define MIMIC_TENSOR_OPS(T)                                                                         \
-  template void binary<T>(Binary, View<T>, In<T>, In<T>);                           \
-  template void add<T>(View<T>, In<T>, In<T>);                                      \
-  template void sub<T>(View<T>, In<T>, In<T>);                                      \
-  template void mul<T>(View<T>, In<T>, In<T>);                                      \
-  template void div<T>(View<T>, In<T>, In<T>);                                      \
-  template void unary<T>(Unary, View<T>, In<T>);                                            \
-  template void unary_backward<T>(Unary, View<T>, In<T>, In<T>, In<T>);     \
-  template void clamp<T>(View<T>, In<T>, T, T);                                             \
-  template void clamp_backward<T>(View<T>, In<T>, In<T>, T, T);                     \
-  template void axpby<T>(View<T>, T, In<T>, T);                                             \
-  template void add_scalar<T>(View<T>, In<T>, T);                                           \
-  template void fill<T>(View<T>, T);                                                                \
-  template void copy<T>(View<T>, In<T>);                                                    \
-  template bool all_finite<T>(View<const T>);                                                       \
-  template T sum_all<T>(View<const T>);                                                             \
-  template void sum_axis<T>(View<T>, In<T>, int, bool);                                     \
-  template void mean_axis<T>(View<T>, In<T>, int, bool);                                    \
-  template void max_axis<T>(View<T>, In<T>, int);                                           \
-  template void broadcast_axis<T>(View<T>, In<T>, int, T, bool);                            \
-  template void reduce_leading<T>(View<T>, In<T>, bool);                                    \
+#define MIMIC_TENSOR_OPS(T)                                             \
+  template void binary<T>(Binary, View<T>, In<T>, In<T>);               \
+  template void add<T>(View<T>, In<T>, In<T>);                          \
+  template void sub<T>(View<T>, In<T>, In<T>);                          \
+  template void mul<T>(View<T>, In<T>, In<T>);                          \
+  template void div<T>(View<T>, In<T>, In<T>);                          \
+  template void unary<T>(Unary, View<T>, In<T>);                        \
+  template void unary_backward<T>(Unary, View<T>, In<T>, In<T>, In<T>); \
+  template void clamp<T>(View<T>, In<T>, T, T);                         \
+  template void clamp_backward<T>(View<T>, In<T>, In<T>, T, T);         \
+  template void axpby<T>(View<T>, T, In<T>, T);                         \
+  template void add_scalar<T>(View<T>, In<T>, T);                       \
+  template void fill<T>(View<T>, T);                                    \
+  template void copy<T>(View<T>, In<T>);                                \
+  template bool all_finite<T>(View<const T>);                           \
+  template T sum_all<T>(View<const T>);                                 \
+  template void sum_axis<T>(View<T>, In<T>, int, bool);                 \
+  template void mean_axis<T>(View<T>, In<T>, int, bool);                \
+  template void max_axis<T>(View<T>, In<T>, int);                       \
+  template void broadcast_axis<T>(View<T>, In<T>, int, T, bool);        \
+  template void reduce_leading<T>(View<T>, In<T>, bool);                \
   template void broadcast_leading<T>(View<T>, In<T>, bool);
 
 MIMIC_TENSOR_OPS(float)

@@ -94,13 +94,11 @@ void broadcast_leading(View<T> out, In<T> x, bool accumulate = false);
 
 /// out (m x n) = op(a)·op(b) (+ out when accumulate), all rank 2.
 template <class T>
-void matmul(View<T> out, In<T> a, In<T> b, Trans ta = Trans::no, Trans tb = Trans::no,
-            bool accumulate = false);
+void matmul(View<T> out, In<T> a, In<T> b, Trans ta = Trans::no, Trans tb = Trans::no, bool accumulate = false);
 /// Batched: out (batch, m, n) = op(a[i])·op(b[i]) for a (batch, ., .) and b (batch, ., .) or a
 /// shared rank-2 b; (+ out when accumulate).
 template <class T>
-void bmm(View<T> out, In<T> a, In<T> b, Trans ta = Trans::no, Trans tb = Trans::no,
-         bool accumulate = false);
+void bmm(View<T> out, In<T> a, In<T> b, Trans ta = Trans::no, Trans tb = Trans::no, bool accumulate = false);
 /// out (batch, n) = x (batch, k) · wᵀ (w is (n, k), PyTorch's Linear layout) + bias (n); bias may
 /// be empty (data == nullptr).
 template <class T>

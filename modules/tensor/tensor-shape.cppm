@@ -62,7 +62,8 @@ inline void check_shapes(bool ok, const char* op, const char* what, const Shape&
 
 inline void check_shapes(bool ok, const char* op, const char* what, const Shape& a, const Shape& b,
                          std::source_location where) {
-  if (!ok) [[unlikely]] fail_shapes(op, what, a, b, where);
+  if (!ok) [[unlikely]]
+    fail_shapes(op, what, a, b, where);
 }
 
 }  // namespace mimic::tensor

@@ -174,8 +174,7 @@ void World::apply_force(BodyId id, Vec2 force) { impl_->body(id)->ApplyForceToCe
 
 void World::step() {
   core::check(impl_ != nullptr, "box2d::World: used after move");
-  impl_->world->Step(static_cast<float>(impl_->def.dt), impl_->def.velocity_iterations,
-                     impl_->def.position_iterations);
+  impl_->world->Step(static_cast<float>(impl_->def.dt), impl_->def.velocity_iterations, impl_->def.position_iterations);
 }
 
 int World::touching_contacts(BodyId id) const {

@@ -14,10 +14,10 @@ struct Vec2 {
 
 /// How a World steps (Box2D's definition-struct habit). The defaults are the PointMaze port's.
 struct WorldDef {
-  Vec2 gravity;                  // m/s^2
-  double dt = 0.01;              // seconds per step()
-  int velocity_iterations = 8;   // sequential-impulse iterations
-  int position_iterations = 3;   // position-correction iterations
+  Vec2 gravity;                 // m/s^2
+  double dt = 0.01;             // seconds per step()
+  int velocity_iterations = 8;  // sequential-impulse iterations
+  int position_iterations = 3;  // position-correction iterations
   // Off: no contact carries an impulse from one step to the next, so a step is a function of the
   // bodies' positions and velocities alone and a (position, velocity) snapshot is complete.
   bool warm_starting = false;
@@ -35,15 +35,15 @@ struct SurfaceDef {
 
 /// A dynamic circle body.
 struct CircleDef {
-  Vec2 position;                 // m
-  Vec2 velocity;                 // m/s
-  double radius = 0.1;           // m
-  double density = 1.0;          // kg/m^2 (mass = density * pi * r^2)
-  double linear_damping = 0.0;   // 1/s; Box2D 2.4 applies v <- v / (1 + dt * c) after the force
+  Vec2 position;                // m
+  Vec2 velocity;                // m/s
+  double radius = 0.1;          // m
+  double density = 1.0;         // kg/m^2 (mass = density * pi * r^2)
+  double linear_damping = 0.0;  // 1/s; Box2D 2.4 applies v <- v / (1 + dt * c) after the force
   double friction = 0.0;
   double restitution = 0.0;
   bool fixed_rotation = true;
-  bool allow_sleep = false;      // sleeping would zero slow velocities after 0.5 s
+  bool allow_sleep = false;  // sleeping would zero slow velocities after 0.5 s
   std::uint16_t category = 0x0002;
   std::uint16_t mask = 0xFFFF;
 };

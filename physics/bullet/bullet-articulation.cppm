@@ -8,12 +8,12 @@ export namespace mimic::physics::bullet {
 
 /// MuJoCo's per-joint parameters that Bullet has no notion of.
 struct DofParams {
-  double armature = 0.0;    // rotor inertia added to diag(M) (MuJoCo `armature`)
-  double damping = 0.0;     // explicit joint torque -damping * q' at every RK4 stage
-  double gear = 0.0;        // motor torque gear * clip(ctrl, ctrl_low, ctrl_high); 0 = unactuated
-  double ctrl_low = 0.0;    // ctrlrange; MuJoCo clamps ctrl (ctrllimited)
+  double armature = 0.0;  // rotor inertia added to diag(M) (MuJoCo `armature`)
+  double damping = 0.0;   // explicit joint torque -damping * q' at every RK4 stage
+  double gear = 0.0;      // motor torque gear * clip(ctrl, ctrl_low, ctrl_high); 0 = unactuated
+  double ctrl_low = 0.0;  // ctrlrange; MuJoCo clamps ctrl (ctrllimited)
   double ctrl_high = 0.0;
-  bool limited = false;     // a soft limit acts outside [range_low, range_high]
+  bool limited = false;  // a soft limit acts outside [range_low, range_high]
   double range_low = 0.0;
   double range_high = 0.0;
 };
@@ -76,9 +76,9 @@ class Articulation {
   ArticulationDesc desc_;
   Chain chain_;
   int n_ = 0;
-  double timeconst_ = 0.0;                 // solref time constant after refsafe
-  bool has_armature_ = false;              // some joint has armature: M_b^-1 needed every evaluation
-  std::vector<double> invweight0_;         // (n_dofs) diag(M^-1) at q = 0, MuJoCo's dof_invweight0
+  double timeconst_ = 0.0;          // solref time constant after refsafe
+  bool has_armature_ = false;       // some joint has armature: M_b^-1 needed every evaluation
+  std::vector<double> invweight0_;  // (n_dofs) diag(M^-1) at q = 0, MuJoCo's dof_invweight0
 };
 
 }  // namespace mimic::physics::bullet

@@ -65,7 +65,8 @@ Body combine(const Body& a, const Body& b) {
   const double scale = tensor[0][0] + tensor[1][1] + tensor[2][2];
   for (int r = 0; r < 3; ++r)
     for (int c = 0; c < 3; ++c)
-      if (r != c) core::check(std::abs(tensor[r][c]) <= 1e-14 * scale, "combine: result is not diagonal in the link frame");
+      if (r != c)
+        core::check(std::abs(tensor[r][c]) <= 1e-14 * scale, "combine: result is not diagonal in the link frame");
   for (int k = 0; k < 3; ++k) out.inertia[k] = tensor[k][k];
   return out;
 }
@@ -158,7 +159,8 @@ void Chain::forward_dynamics(std::span<const double> tau, std::span<double> qdd)
   const int n = s.n;
   for (int k = 0; k < n; ++k) mb.getLink(k).m_jointTorque[0] = tau[k];
   // dt = 0: the ABA writes q'' into scratch_r[n + 6 ...] and leaves the velocities alone.
-  mb.computeAccelerationsArticulatedBodyAlgorithmMultiDof(0.0, s.scratch_r, s.scratch_v, s.scratch_m, false, false, false);
+  mb.computeAccelerationsArticulatedBodyAlgorithmMultiDof(0.0, s.scratch_r, s.scratch_v, s.scratch_m, false, false,
+                                                          false);
   for (int k = 0; k < n; ++k) qdd[k] = s.scratch_r[n + 6 + k];
 }
 

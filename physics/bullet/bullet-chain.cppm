@@ -16,9 +16,9 @@ enum class JointType : std::uint8_t { revolute, prismatic };
 
 /// Mass properties of a rigid body, in its link frame (origin at the link's joint).
 struct Body {
-  double mass = 0.0;                  // kg
-  std::array<double, 3> com{};        // (3) centre of mass from the joint, link frame
-  std::array<double, 3> inertia{};    // (3) principal moments at the COM along the link axes
+  double mass = 0.0;                // kg
+  std::array<double, 3> com{};      // (3) centre of mass from the joint, link frame
+  std::array<double, 3> inertia{};  // (3) principal moments at the COM along the link axes
 };
 
 /// Two bodies rigidly fixed in one link frame merged into one (parallel-axis theorem). Aborts
@@ -28,14 +28,14 @@ Body combine(const Body& a, const Body& b);
 /// One link of a serial chain: link k hangs from link k-1, link 0 from the fixed base.
 struct LinkDesc {
   JointType joint = JointType::revolute;
-  std::array<double, 3> axis{0.0, 0.0, 1.0};   // (3) unit joint axis, parent frame (= link frame at q = 0)
-  std::array<double, 3> offset{};              // (3) parent's joint origin to this joint, parent frame
-  Body body;                                   // mass properties in this link's frame
+  std::array<double, 3> axis{0.0, 0.0, 1.0};  // (3) unit joint axis, parent frame (= link frame at q = 0)
+  std::array<double, 3> offset{};             // (3) parent's joint origin to this joint, parent frame
+  Body body;                                  // mass properties in this link's frame
 };
 
 /// A fixed-base serial chain and the gravity acting on it.
 struct ChainDesc {
-  std::vector<LinkDesc> links;                 // (n_links) base to tip
+  std::vector<LinkDesc> links;                     // (n_links) base to tip
   std::array<double, 3> gravity{0.0, 0.0, -9.81};  // (3) m/s^2, world frame
 };
 

@@ -64,7 +64,7 @@ TEST(PendulumEnv, ResetDistributionMatchesGymnasium) {
   EXPECT_LT(max_abs, 0.01);
   EXPECT_GT(max_abs, 0.0099);
   for (const double m : mean) EXPECT_NEAR(m, 0.0, 2.5e-4);  // sd of the mean: 0.0058 / sqrt(n) = 4e-5
-  EXPECT_NEAR(mean_sq, 1e-4 / 3.0, 2e-6);                  // U(-0.01, 0.01): E x^2 = 3.33e-5
+  EXPECT_NEAR(mean_sq, 1e-4 / 3.0, 2e-6);                   // U(-0.01, 0.01): E x^2 = 3.33e-5
 }
 
 TEST(PendulumEnv, SuccessMeansSurvivingTheCap) {

@@ -72,7 +72,8 @@ TEST(PendulumGolden, SliderLimitBehavesLikeMuJoCo) {
     peak = std::max(peak, d.qpos[0]);
     if (first < 0 && d.qpos[0] > 1.0) first = t;
   }
-  std::printf("slider limit: first > 1 at step %d, peak %.5f, rest x %.5f, theta %.5f\n", first, peak, d.qpos[0], d.qpos[1]);
+  std::printf("slider limit: first > 1 at step %d, peak %.5f, rest x %.5f, theta %.5f\n", first, peak, d.qpos[0],
+              d.qpos[1]);
   EXPECT_EQ(first, 8);
   EXPECT_NEAR(peak - 1.0, 0.07007, 0.1 * 0.07007);
   EXPECT_NEAR(d.qpos[0], 1.00201, 0.005);

@@ -69,7 +69,8 @@ Outcome run(const mimic::envs::Env& env, mimic::envs::Expert& expert, int n_envs
     env.step(d, a);
     for (int i = 0; i < n_envs; ++i) {
       const bool done = d.terminated[i] || d.truncated[i];
-      const std::span<const double> last = done ? std::span<const double>(d.final_obs).subspan(i * od, od) : env.obs(d, i);
+      const std::span<const double> last =
+          done ? std::span<const double>(d.final_obs).subspan(i * od, od) : env.obs(d, i);
       traj[i].insert(traj[i].end(), last.begin(), last.end());
       if (track_clearance) out.min_clearance = std::min(out.min_clearance, clearance(maze, {last[0], last[1]}));
       if (!done) continue;
@@ -174,10 +175,11 @@ TEST(PointMazeExperts, TwoRouteModeSplitsTheRoutesEvenly) {
     right_given[s] += r.drawn[e] == pm::CourseRoute::right;
   }
   const double p = static_cast<double>(right) / r.episodes;
-  std::printf("two-route: %.1f %% success, right %.1f %% (start (5,3): %.1f %%, (6,3): %.1f %%), "
-              "classification agrees %d / %d, min wall clearance %.4f m\n",
-              100.0 * r.rate(), 100.0 * p, 100.0 * right_given[0] / starts[0], 100.0 * right_given[1] / starts[1],
-              agree, r.episodes, r.min_clearance);
+  std::printf(
+      "two-route: %.1f %% success, right %.1f %% (start (5,3): %.1f %%, (6,3): %.1f %%), "
+      "classification agrees %d / %d, min wall clearance %.4f m\n",
+      100.0 * r.rate(), 100.0 * p, 100.0 * right_given[0] / starts[0], 100.0 * right_given[1] / starts[1], agree,
+      r.episodes, r.min_clearance);
   EXPECT_GE(r.rate(), 0.99);
   EXPECT_NEAR(p, 0.5, 4.0 * std::sqrt(0.25 / n));
   for (int s = 0; s < 2; ++s) {
@@ -190,7 +192,8 @@ TEST(PointMazeExperts, TwoRouteModeSplitsTheRoutesEvenly) {
 
 TEST(PointMazeExperts, ClassifyRouteUsesTheFirstCorridorCellEntered) {
   // (x, y, vx, vy) rows: (5,3) -> (6,3) -> (6,2) -> (6,1) ...
-  const std::vector<double> left = {-0.5, -1.8, 0, 0, -0.5, -2.5, 0, 0, -1.5, -2.5, 0, 0, -2.5, -2.5, 0, 0, 0.5, -1.5, 0, 0};
+  const std::vector<double> left = {-0.5, -1.8, 0,    0,    -0.5, -2.5, 0,   0,    -1.5, -2.5,
+                                    0,    0,    -2.5, -2.5, 0,    0,    0.5, -1.5, 0,    0};
   EXPECT_EQ(pm::classify_course_route(left, 4), pm::CourseRoute::left);
   const std::vector<double> right = {-0.5, -2.2, 0, 0, -0.5, -1.5, 0, 0, 0.5, -1.5, 0, 0, -2.5, -2.5, 0, 0};
   EXPECT_EQ(pm::classify_course_route(right, 4), pm::CourseRoute::right);

@@ -50,8 +50,8 @@ FreeRunErrors replay_free(const std::string& file) {
       EXPECT_LE(ev, 2e-5) << file << " step " << k << " qvel[" << c << "]";
     }
   }
-  std::printf("%s: max position error %.3g (relative to max(1,|x|)), max velocity error %.3g\n", file.c_str(),
-              err.pos, err.vel);
+  std::printf("%s: max position error %.3g (relative to max(1,|x|)), max velocity error %.3g\n", file.c_str(), err.pos,
+              err.vel);
   return err;
 }
 
@@ -102,8 +102,8 @@ TEST(PointMazeGolden, CourseControllerRunMatchesMuJoCo) {
     EXPECT_EQ(d.terminated[0] != 0, csv.at(k, "terminated") != 0.0) << "step " << k;
     if (d.terminated[0]) terminated_at = static_cast<int>(k);
   }
-  std::printf("course controller run: max position error %.3g, velocity %.3g, action %.3g; terminated at %d\n",
-              max_pos, max_vel, max_act, terminated_at);
+  std::printf("course controller run: max position error %.3g, velocity %.3g, action %.3g; terminated at %d\n", max_pos,
+              max_vel, max_act, terminated_at);
   EXPECT_EQ(terminated_at, 216);
   EXPECT_LE(max_pos, 1e-4);
   EXPECT_LE(max_vel, 1e-3);
@@ -137,8 +137,8 @@ WallRun replay_wall(const std::string& file) {
     r.max_abs_dy = std::max(r.max_abs_dy, std::abs(d.qpos[1] - q0[1]));
   }
   r.rest_x = d.qpos[0];
-  std::printf("%s: rest x %.9f (MuJoCo %.9f), deepest %.6f\n", file.c_str(), r.rest_x,
-              csv.rows.back()[csv.col("x")], r.min_x);
+  std::printf("%s: rest x %.9f (MuJoCo %.9f), deepest %.6f\n", file.c_str(), r.rest_x, csv.rows.back()[csv.col("x")],
+              r.min_x);
   return r;
 }
 

@@ -84,8 +84,8 @@ TEST(ReacherCourse, MlpReproducesTheRecordedActions) {
 TEST(ReacherCourse, RecordedEpisodesReplayWithLegacyInertia) {
   const double legacy = replay_course_episodes(true);
   const double exact = replay_course_episodes(false);
-  std::printf("course episodes replayed: max |dobs[0:10]| = %.3g with legacy inertia, %.3g with exact capsules\n", legacy,
-              exact);
+  std::printf("course episodes replayed: max |dobs[0:10]| = %.3g with legacy inertia, %.3g with exact capsules\n",
+              legacy, exact);
   EXPECT_LE(legacy, 1e-3);
 }
 

@@ -43,18 +43,20 @@ Errors replay(const std::string& file, double tx, double ty, std::vector<double>
     v4->step(d4, a);
     e.qpos = std::max({e.qpos, std::abs(d5.qpos[0] - csv.at(k, "qpos0")), std::abs(d5.qpos[1] - csv.at(k, "qpos1"))});
     e.qvel = std::max({e.qvel, std::abs(d5.qvel[0] - csv.at(k, "qvel0")), std::abs(d5.qvel[1] - csv.at(k, "qvel1"))});
-    e.tip = std::max({e.tip, std::abs(d5.obs[8] + tx - csv.at(k, "tip_x")), std::abs(d5.obs[9] + ty - csv.at(k, "tip_y"))});
+    e.tip =
+        std::max({e.tip, std::abs(d5.obs[8] + tx - csv.at(k, "tip_x")), std::abs(d5.obs[9] + ty - csv.at(k, "tip_y"))});
     e.reward_v5 = std::max(e.reward_v5, std::abs(d5.reward[0] - csv.at(k, "reward_v5")));
     // v4: -hypot(tip[k-1] - target) - |a_k|^2, from the previous row.
-    const double v4_ref = -std::hypot(csv.at(k - 1, "tip_x") - tx, csv.at(k - 1, "tip_y") - ty) - (a[0] * a[0] + a[1] * a[1]);
+    const double v4_ref =
+        -std::hypot(csv.at(k - 1, "tip_x") - tx, csv.at(k - 1, "tip_y") - ty) - (a[0] * a[0] + a[1] * a[1]);
     e.reward_v4 = std::max(e.reward_v4, std::abs(d4.reward[0] - v4_ref));
     if (q1_out) q1_out->push_back(d5.qpos[1]);
     // Both versions share the dynamics.
     EXPECT_EQ(d4.qpos, d5.qpos);
     EXPECT_EQ(d4.qvel, d5.qvel);
   }
-  std::printf("%s: max |dqpos| %.3g |dqvel| %.3g |dtip| %.3g |dreward_v5| %.3g |dreward_v4| %.3g\n", file.c_str(), e.qpos,
-              e.qvel, e.tip, e.reward_v5, e.reward_v4);
+  std::printf("%s: max |dqpos| %.3g |dqvel| %.3g |dtip| %.3g |dreward_v5| %.3g |dreward_v4| %.3g\n", file.c_str(),
+              e.qpos, e.qvel, e.tip, e.reward_v5, e.reward_v4);
   return e;
 }
 
@@ -70,7 +72,9 @@ void expect_within(const Errors& e, double tol) {
 
 TEST(ReacherGolden, SinusoidRunMatchesMuJoCo) { expect_within(replay("reacher_A_sinusoid.csv", 0.12, -0.08), 1e-8); }
 
-TEST(ReacherGolden, SaturatingRunMatchesMuJoCo) { expect_within(replay("reacher_B_saturating.csv", -0.15, 0.11), 1e-8); }
+TEST(ReacherGolden, SaturatingRunMatchesMuJoCo) {
+  expect_within(replay("reacher_B_saturating.csv", -0.15, 0.11), 1e-8);
+}
 
 TEST(ReacherGolden, JointLimitRunBeforeContactMatchesMuJoCo) {
   // Joint1 first passes 3.0 rad during step 9; until then the run is limit-free.
@@ -92,8 +96,8 @@ TEST(ReacherGolden, JointLimitRunBehavesLikeMuJoCo) {
   for (std::size_t k = 1; k < csv.rows.size(); ++k) mj_peak = std::max(mj_peak, csv.at(k, "qpos1"));
   const double peak = *std::max_element(q1.begin(), q1.end());
   const double rest = q1.back(), mj_rest = csv.at(50, "qpos1");
-  std::printf("joint-limit run: peak %.5f (MuJoCo %.5f), overshoot %.4f vs %.4f; rest %.5f (MuJoCo %.5f)\n", peak, mj_peak,
-              peak - 3.0, mj_peak - 3.0, rest, mj_rest);
+  std::printf("joint-limit run: peak %.5f (MuJoCo %.5f), overshoot %.4f vs %.4f; rest %.5f (MuJoCo %.5f)\n", peak,
+              mj_peak, peak - 3.0, mj_peak - 3.0, rest, mj_rest);
   EXPECT_NEAR(peak - 3.0, mj_peak - 3.0, 0.1 * (mj_peak - 3.0));  // overshoot within 10 %
   EXPECT_NEAR(rest, mj_rest, 0.01);
 }

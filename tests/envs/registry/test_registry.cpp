@@ -16,9 +16,9 @@ namespace reg = mimic::envs::registry;
 namespace {
 
 // The full list in the order; a build lists the prefix whose modules exist.
-const std::vector<std::string> kAll = {"reacher",         "reacher-v4",      "inverted-pendulum", "inverted-pendulum-v4",
-                                       "pointmaze-umaze", "pointmaze-medium", "pointmaze-large",  "pointmaze-open",
-                                       "pointmaze-course"};
+const std::vector<std::string> kAll = {
+    "reacher",          "reacher-v4",      "inverted-pendulum", "inverted-pendulum-v4", "pointmaze-umaze",
+    "pointmaze-medium", "pointmaze-large", "pointmaze-open",    "pointmaze-course"};
 
 bool listed(const std::string& name) {
   const auto names = reg::env_names();
@@ -92,7 +92,8 @@ TEST(Registry, MaxStepsOverridesTheCapAndBadOptionsAreErrors) {
   auto bad = reg::make_env("inverted-pendulum-v4", reg::EnvOptions{0, {"gravity=3"}});
   ASSERT_FALSE(bad.has_value());
   EXPECT_EQ(bad.error().describe(),
-            "unknown option 'gravity=3' for env inverted-pendulum-v4; valid: legacy_capsule_inertia=0|1, reset_noise_scale=X");
+            "unknown option 'gravity=3' for env inverted-pendulum-v4; valid: legacy_capsule_inertia=0|1, "
+            "reset_noise_scale=X");
   auto bad_value = reg::make_env("inverted-pendulum-v4", reg::EnvOptions{0, {"legacy_capsule_inertia=maybe"}});
   ASSERT_FALSE(bad_value.has_value());
   EXPECT_NE(bad_value.error().describe().find("expected 0, 1, true or false"), std::string::npos);

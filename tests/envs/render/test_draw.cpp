@@ -2,11 +2,11 @@
 
 #include "render_fixture.h"
 
+#include <unistd.h>
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
 #include <string>
-#include <unistd.h>
 #include <vector>
 import mimic.core;
 import mimic.envs.api;

@@ -2,9 +2,9 @@
 
 #include "render_fixture.h"
 
+#include <unistd.h>
 #include <filesystem>
 #include <string>
-#include <unistd.h>
 #include <vector>
 import mimic.core;
 import mimic.envs.render;
@@ -29,8 +29,10 @@ render::Image frame(int w, int h, int k) {
 
 // "frames,width,height" of the first video stream, counted by decoding.
 std::string probe(const fs::path& file) {
-  return render_fixture::run("ffprobe -v error -count_frames -select_streams v:0 -show_entries "
-                             "stream=nb_read_frames,width,height -of csv=p=0 '" + file.string() + "'");
+  return render_fixture::run(
+      "ffprobe -v error -count_frames -select_streams v:0 -show_entries "
+      "stream=nb_read_frames,width,height -of csv=p=0 '" +
+      file.string() + "'");
 }
 
 }  // namespace
@@ -63,7 +65,8 @@ TEST(FrameSink, PngFramesAreNumberedFiles) {
 TEST(FrameSink, Mp4AndGifHaveEveryFrameAtTheRightSize) {
   if (!render::have_ffmpeg() || !render_fixture::have("ffprobe")) GTEST_SKIP() << "ffmpeg/ffprobe not installed";
   const fs::path dir = scratch("video");
-  for (const auto& [name, fmt] : {std::pair{"clip.mp4", render::VideoFormat::mp4}, std::pair{"clip.gif", render::VideoFormat::gif}}) {
+  for (const auto& [name, fmt] :
+       {std::pair{"clip.mp4", render::VideoFormat::mp4}, std::pair{"clip.gif", render::VideoFormat::gif}}) {
     const fs::path file = dir / name;
     auto sink = render::FrameSink::open(file.string(), fmt, 480, 480, 50);
     ASSERT_TRUE(sink.has_value()) << sink.error().describe();
@@ -72,9 +75,11 @@ TEST(FrameSink, Mp4AndGifHaveEveryFrameAtTheRightSize) {
     EXPECT_EQ(sink->frames(), 37);
     EXPECT_EQ(probe(file), "480,480,37") << name;
   }
-  EXPECT_EQ(render_fixture::run("ffprobe -v error -select_streams v:0 -show_entries stream=codec_name,pix_fmt,r_frame_rate "
-                                "-of csv=p=0 '" + (dir / "clip.mp4").string() + "'"),
-            "h264,yuv420p,50/1");
+  EXPECT_EQ(
+      render_fixture::run("ffprobe -v error -select_streams v:0 -show_entries stream=codec_name,pix_fmt,r_frame_rate "
+                          "-of csv=p=0 '" +
+                          (dir / "clip.mp4").string() + "'"),
+      "h264,yuv420p,50/1");
 }
 
 TEST(FrameSink, FfmpegFailureIsAnErrorWithItsMessage) {

@@ -50,8 +50,8 @@ Replay replay(float perturb = 0.0f) {
   const auto data = load("reacher_expert_data.npz");
   const auto ref = load("bc579_handout_trace.npz");
   const auto obs = get(data, "observations").to_f64();  // (5 x 50 x 11)
-  const auto act = get(data, "actions").f32();           // (5 x 50 x 2)
-  const auto rows = get(ref, "batch_rows").i64();        // (70 x 32)
+  const auto act = get(data, "actions").f32();          // (5 x 50 x 2)
+  const auto rows = get(ref, "batch_rows").i64();       // (70 x 32)
 
   policies::PolicySpec spec;  // mlp(11, 128, 4, 2), logσ clamped to [−5, 2], σ = e^logσ + 1e-8
   spec.kind = policies::PolicyKind::gaussian;
@@ -61,8 +61,8 @@ Replay replay(float perturb = 0.0f) {
   core::check(made.has_value(), "make_policy");
   auto& policy = **made;
   auto& params = policy.params();
-  for (const char* name : {"trunk.0.weight", "trunk.0.bias", "trunk.2.weight", "trunk.2.bias", "trunk.4.weight",
-                           "trunk.4.bias"}) {
+  for (const char* name :
+       {"trunk.0.weight", "trunk.0.bias", "trunk.2.weight", "trunk.2.bias", "trunk.4.weight", "trunk.4.bias"}) {
     const auto id = params.find(name);
     core::check(id.has_value(), std::string("policy has no ") + name);
     const auto src = get(ref, name).f32();
@@ -101,7 +101,8 @@ TEST(BcHandoutTrace, ReproducesTheHandoutsPrintedEpochs) {
   // PyTorch itself prints these to within 2e-7 (float32 summation order); mimic gets the same budget
   // plus a little: a wrong gradient, clamp or Adam detail moves them by 1e-3 or more within 10 epochs.
   for (int e = 0; e < 10; ++e) {
-    std::printf("[%d] loss: %.8f   handout %.8f   diff %+.1e\n", e, r.epoch_losses[e], kHandout[e], r.epoch_losses[e] - kHandout[e]);
+    std::printf("[%d] loss: %.8f   handout %.8f   diff %+.1e\n", e, r.epoch_losses[e], kHandout[e],
+                r.epoch_losses[e] - kHandout[e]);
     EXPECT_NEAR(r.epoch_losses[e], kHandout[e], 2e-6) << "epoch " << e;
   }
 }
@@ -112,7 +113,8 @@ TEST(BcHandoutTrace, FollowsPyTorchStepByStep) {
   const auto torch_losses = get(ref, "torch_step_losses").f64();
   ASSERT_EQ(r.step_losses.size(), torch_losses.size());
   double worst = 0.0;
-  for (std::size_t i = 0; i < torch_losses.size(); ++i) worst = std::fmax(worst, std::fabs(r.step_losses[i] - torch_losses[i]));
+  for (std::size_t i = 0; i < torch_losses.size(); ++i)
+    worst = std::fmax(worst, std::fabs(r.step_losses[i] - torch_losses[i]));
   std::printf("max |mimic - PyTorch| over the 70 step losses: %.2e\n", worst);
   EXPECT_LT(worst, 2e-6);
 }

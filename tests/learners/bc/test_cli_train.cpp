@@ -49,8 +49,9 @@ std::string summary(const std::string& out) { return out.substr(out.find("Succes
 TEST(CliTrain, MainWritesTheRunFolderAndEvalReproducesIt) {
   const std::string dir = std::string(MIMIC_BINARY_DIR) + "/cli-train-test/runs/short";
   std::filesystem::remove_all(dir);
-  const auto r = run("main --env reacher --train behavior_cloning --policy gaussian --set num_epochs=20 "
-                     "--set eval_episodes=10 --set eval_every=10 --set eval_every_episodes=5 --out runs/short");
+  const auto r =
+      run("main --env reacher --train behavior_cloning --policy gaussian --set num_epochs=20 "
+          "--set eval_episodes=10 --set eval_every=10 --set eval_every_episodes=5 --out runs/short");
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_EQ(r.out.substr(0, 17), "using device cpu\n");
   EXPECT_EQ(count(r.out, "Success rate:  "), 1);
@@ -67,8 +68,9 @@ TEST(CliTrain, MainWritesTheRunFolderAndEvalReproducesIt) {
   EXPECT_EQ(e.out.substr(0, summary(r.out).size()), summary(r.out));
   EXPECT_EQ(count(e.out, "95% Wilson interval:  ["), 1);
   // Same seed, same run: bitwise the same weights.
-  const auto again = run("main --env reacher --train behavior_cloning --policy gaussian --set num_epochs=20 "
-                         "--set eval_episodes=10 --out runs/short2");
+  const auto again =
+      run("main --env reacher --train behavior_cloning --policy gaussian --set num_epochs=20 "
+          "--set eval_episodes=10 --out runs/short2");
   ASSERT_EQ(again.code, 0);
   std::ifstream a(dir + "/final.ckpt", std::ios::binary), b(dir + "2/final.ckpt", std::ios::binary);
   std::stringstream sa, sb;
@@ -98,8 +100,10 @@ TEST(CliTrain, BadInputIsOneLineAndExitTwoAndWritesNothing) {
 }
 
 TEST(CliTrain, CourseDatasetTrainsTheReacherAlias) {
-  const auto r = run("main --env reacher --train behavior_cloning --policy gaussian --set num_epochs=3 --set eval_episodes=5 "
-                     "--dataset " + std::string(MIMIC_TESTDATA) + "/course/reacher_expert_data.npz --out runs/npz");
+  const auto r =
+      run("main --env reacher --train behavior_cloning --policy gaussian --set num_epochs=3 --set eval_episodes=5 "
+          "--dataset " +
+          std::string(MIMIC_TESTDATA) + "/course/reacher_expert_data.npz --out runs/npz");
   ASSERT_EQ(r.code, 0) << r.err;
   // 250 course transitions // 32 = 7 batches; the handout's first loss is 1.82 (same data, other init).
   const auto pos = r.out.find("[0] loss: ");

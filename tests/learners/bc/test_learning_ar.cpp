@@ -25,8 +25,7 @@ std::map<std::string, int> success_routes(const std::string& tag, int seed) {
 
 // The comparison's budget, the same for both policies: 1000 two-route demonstrations, 20 epochs
 // (the course alias's 200 x 10 under-trains both; see the closing note of issue 4).
-const std::string kTwoRoute =
-    " --set expert_mode=two-route --set expert_episodes=1000 --set num_epochs=20";
+const std::string kTwoRoute = " --set expert_mode=two-route --set expert_episodes=1000 --set num_epochs=20";
 
 }  // namespace
 

@@ -3,8 +3,8 @@
 #pragma once
 #include <gtest/gtest.h>
 
-#include "run_mimic.h"
 #include "../../test_scratch.h"
+#include "run_mimic.h"
 
 #include <filesystem>
 #include <fstream>
@@ -25,8 +25,21 @@ inline std::string slurp(const std::filesystem::path& p) {
 
 // Flags of a run that takes well under a second: 2 demonstration episodes, few epochs, 4 eval episodes.
 inline std::vector<std::string> tiny_train(const std::string& policy, const std::string& out, int epochs = 3) {
-  return {"train", "--env", "reacher-v4", "--algo", "bc", "--policy", policy, "--expert-episodes", "2",
-          "--set", "num_epochs=" + std::to_string(epochs), "--set", "eval_episodes=4", "--out", out};
+  return {"train",
+          "--env",
+          "reacher-v4",
+          "--algo",
+          "bc",
+          "--policy",
+          policy,
+          "--expert-episodes",
+          "2",
+          "--set",
+          "num_epochs=" + std::to_string(epochs),
+          "--set",
+          "eval_episodes=4",
+          "--out",
+          out};
 }
 
 // Trains once per (policy, name) and returns the run folder.

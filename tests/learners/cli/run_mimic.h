@@ -47,7 +47,8 @@ inline std::string slurp(int fd) {
 
 // Runs mimic with `args`; stdin from `input`. stdout and stderr go to temp files (no deadlock).
 inline Result run(const std::vector<std::string>& args, const std::string& input = "") {
-  char out_t[] = "/tmp/mimic-test-out-XXXXXX", err_t[] = "/tmp/mimic-test-err-XXXXXX", in_t[] = "/tmp/mimic-test-in-XXXXXX";
+  char out_t[] = "/tmp/mimic-test-out-XXXXXX", err_t[] = "/tmp/mimic-test-err-XXXXXX",
+       in_t[] = "/tmp/mimic-test-in-XXXXXX";
   const int out_fd = ::mkstemp(out_t), err_fd = ::mkstemp(err_t), in_fd = ::mkstemp(in_t);
   if (::write(in_fd, input.data(), input.size()) != static_cast<ssize_t>(input.size())) return {};
   ::lseek(in_fd, 0, SEEK_SET);

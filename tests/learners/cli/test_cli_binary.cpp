@@ -37,7 +37,8 @@ TEST(CliBinary, HelpListsEveryCommandAndEveryFlag) {
   const auto top = run_mimic::run({"--help"});
   EXPECT_EQ(top.status, 0);
   for (const auto& c : cli::commands()) (void)c;  // the binary's table is its own; check by name
-  for (const char* name : {"envs", "serve", "render"}) EXPECT_NE(top.out.find(std::string("  ") + name), std::string::npos) << name;
+  for (const char* name : {"envs", "serve", "render"})
+    EXPECT_NE(top.out.find(std::string("  ") + name), std::string::npos) << name;
   const auto serve = run_mimic::run({"serve", "--help"});
   EXPECT_EQ(serve.status, 0);
   for (const char* flag : {"--env", "--expert-mode", "--noise", "--seed", "--max-steps", "--env-param"}) {
@@ -54,7 +55,8 @@ TEST(CliBinary, BadInputIsExitTwoAndOneLine) {
   const auto names = reg::env_names();
   std::string valid = cli::join(names);
   expect_bad_input({"fly"}, "unknown command 'fly'; valid: ");
-  expect_bad_input({"serve", "--env", "X"}, "unknown env 'X'; valid: " + (names.empty() ? std::string("(none") : valid));
+  expect_bad_input({"serve", "--env", "X"},
+                   "unknown env 'X'; valid: " + (names.empty() ? std::string("(none") : valid));
   expect_bad_input({"serve"}, "--env is required");
   expect_bad_input({"render", "--env", "X", "--out", "a.mp4", "--bogus"}, "--bogus");
   expect_bad_input({"render", "--env", "X", "--out", "a.avi"}, "out a.avi: unknown output kind; valid: a .mp4 file");
@@ -80,14 +82,16 @@ TEST(CliBinary, ServeTrajectoryIsBitwiseTheBatchedOne) {
     (*env)->reset(d, 11);
     json r = json::parse(s.ask(R"({"cmd":"reset","seed":11})"));
     ASSERT_EQ(r["ok"], true) << name;
-    ASSERT_EQ(r["obs"].get<std::vector<double>>(), std::vector<double>((*env)->obs(d, 0).begin(), (*env)->obs(d, 0).end()));
+    ASSERT_EQ(r["obs"].get<std::vector<double>>(),
+              std::vector<double>((*env)->obs(d, 0).begin(), (*env)->obs(d, 0).end()));
     mimic::core::Rng rng(2024);
     std::vector<double> actions(static_cast<std::size_t>(3 * spec.act_dim));
     for (int t = 0; t < 50; ++t) {
       envs::random_actions(spec, rng, actions, 0.3);
       (*env)->step(d, actions);
       std::string req = R"({"cmd":"step","action":[)";
-      for (int j = 0; j < spec.act_dim; ++j) req += (j ? "," : "") + cli::json_number(actions[static_cast<std::size_t>(j)]);
+      for (int j = 0; j < spec.act_dim; ++j)
+        req += (j ? "," : "") + cli::json_number(actions[static_cast<std::size_t>(j)]);
       r = json::parse(s.ask(req + "]}"));
       ASSERT_EQ(r["ok"], true) << name << " " << r;
       const std::vector<double> obs((*env)->obs(d, 0).begin(), (*env)->obs(d, 0).end());
@@ -109,8 +113,9 @@ TEST(CliBinary, ServeTrajectoryIsBitwiseTheBatchedOne) {
 TEST(CliBinary, ServeAnswersEveryLineAndSurvivesGarbage) {
   const auto names = reg::env_names();
   if (names.empty()) GTEST_SKIP() << "no env module built yet";
-  const std::string input = "{\"cmd\":\"spec\"}\nnot json\n{\"cmd\":\"reset\",\"seed\":1}\n{\"cmd\":\"step\"}\n"
-                            "{\"cmd\":\"expert\"}\n{\"cmd\":\"get_state\"}\n";
+  const std::string input =
+      "{\"cmd\":\"spec\"}\nnot json\n{\"cmd\":\"reset\",\"seed\":1}\n{\"cmd\":\"step\"}\n"
+      "{\"cmd\":\"expert\"}\n{\"cmd\":\"get_state\"}\n";
   const auto r = run_mimic::run({"serve", "--env", names[0]}, input);  // EOF without close: exit 0
   EXPECT_EQ(r.status, 0);
   EXPECT_EQ(r.err, "");

@@ -16,10 +16,35 @@ namespace {
 
 // A small network (--set down_dims/embed_dim) so the run takes a few seconds.
 std::vector<std::string> tiny_diffusion(const std::string& out) {
-  return {"train", "--env", "reacher-v4", "--algo", "diffusion", "--policy", "diffusion", "--recipe", "maniskill",
-          "--expert-episodes", "4", "--set", "total_iters=40", "--set", "batch_size=16", "--set", "down_dims=16,32",
-          "--set", "embed_dim=16", "--set", "eval_every=0", "--set", "eval_episodes=6", "--sampler", "ddim",
-          "--sampling-steps", "4", "--out", out};
+  return {"train",
+          "--env",
+          "reacher-v4",
+          "--algo",
+          "diffusion",
+          "--policy",
+          "diffusion",
+          "--recipe",
+          "maniskill",
+          "--expert-episodes",
+          "4",
+          "--set",
+          "total_iters=40",
+          "--set",
+          "batch_size=16",
+          "--set",
+          "down_dims=16,32",
+          "--set",
+          "embed_dim=16",
+          "--set",
+          "eval_every=0",
+          "--set",
+          "eval_episodes=6",
+          "--sampler",
+          "ddim",
+          "--sampling-steps",
+          "4",
+          "--out",
+          out};
 }
 
 const fs::path& diffusion_run() {
@@ -66,8 +91,8 @@ TEST(CliDiffusion, EvalMatchesTheTrainingRunsPrintedSummary) {
   ASSERT_EQ(e.status, 0) << e.err;
   EXPECT_EQ(summary(e.out), summary(t.out));
   // Another sampler is another evaluation, still printed the same way.
-  const auto ddpm = run_mimic::run({"eval", "--checkpoint", (dir / "final.ckpt").string(), "--quiet", "--sampler", "ddpm",
-                                    "--episodes", "3", "--deterministic"});
+  const auto ddpm = run_mimic::run({"eval", "--checkpoint", (dir / "final.ckpt").string(), "--quiet", "--sampler",
+                                    "ddpm", "--episodes", "3", "--deterministic"});
   ASSERT_EQ(ddpm.status, 0) << ddpm.err;
   EXPECT_EQ(lines(ddpm.out), 4) << ddpm.out;
 }
@@ -106,8 +131,8 @@ TEST(CliDiffusion, RenderAndExportTakeADiffusionCheckpoint) {
   ASSERT_EQ(r.status, 0) << r.err;
   // reacher-v4's 50-step episodes from the checkpoint's episode_length: 2 x 51 frames.
   EXPECT_EQ(std::distance(fs::directory_iterator(frames), fs::directory_iterator{}), 102);
-  const auto x = run_mimic::run({"export", "--checkpoint", (dir / "final.ckpt").string(), "--format", "npz", "--out",
-                                 (dir / "w.npz").string()});
+  const auto x = run_mimic::run(
+      {"export", "--checkpoint", (dir / "final.ckpt").string(), "--format", "npz", "--out", (dir / "w.npz").string()});
   ASSERT_EQ(x.status, 0) << x.err;
   EXPECT_NE(x.out.find("final_conv.1.weight"), std::string::npos) << x.out;
 }
@@ -115,7 +140,8 @@ TEST(CliDiffusion, RenderAndExportTakeADiffusionCheckpoint) {
 TEST(CliDiffusion, ServeAnswersPolicyWithTheDiffusionCheckpoint) {
   const auto ckpt = (diffusion_run() / "final.ckpt").string();
   const std::string input =
-      "{\"cmd\":\"spec\"}\n{\"cmd\":\"reset\",\"seed\":1}\n{\"cmd\":\"policy\"}\n{\"cmd\":\"step\",\"action\":[0.1,0]}\n"
+      "{\"cmd\":\"spec\"}\n{\"cmd\":\"reset\",\"seed\":1}\n{\"cmd\":\"policy\"}\n{\"cmd\":\"step\",\"action\":[0.1,0]}"
+      "\n"
       "{\"cmd\":\"policy\"}\n{\"cmd\":\"close\"}\n";
   const auto r = run_mimic::run({"serve", "--checkpoint", ckpt}, input);  // env reacher-v4 from the checkpoint
   ASSERT_EQ(r.status, 0) << r.err;

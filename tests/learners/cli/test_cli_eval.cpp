@@ -56,9 +56,10 @@ TEST(CliEval, PointmazeCheckpointReportsTheRouteSplitOfItsSuccesses) {
   // A second or two: 100 two-route demonstrations, 20 epochs, 12 evaluation episodes; the
   // autoregressive policy already reaches the goal along both corridors now and then.
   const auto dir = extras::scratch() / "eval-two-route";
-  const auto train = run_mimic::run({"train", "--env", "pointmaze-course", "--algo", "bc", "--policy", "autoregressive",
-                                     "--expert-episodes", "100", "--set", "expert_mode=two-route", "--set", "num_epochs=20",
-                                     "--set", "eval_episodes=12", "--seed", "3", "--out", dir.string()});
+  const auto train =
+      run_mimic::run({"train", "--env", "pointmaze-course", "--algo", "bc", "--policy", "autoregressive",
+                      "--expert-episodes", "100", "--set", "expert_mode=two-route", "--set", "num_epochs=20", "--set",
+                      "eval_episodes=12", "--seed", "3", "--out", dir.string()});
   ASSERT_EQ(train.status, 0) << train.err;
   const std::string trained_routes = line_with(train.err, "routes of successful episodes:");
   ASSERT_FALSE(trained_routes.empty()) << train.err;
@@ -76,8 +77,8 @@ TEST(CliEval, PointmazeCheckpointReportsTheRouteSplitOfItsSuccesses) {
   EXPECT_FALSE(line_with(r.out, "Success rate 95% Wilson interval:  ").empty()) << r.out;
 
   // Another seed: another evaluation, the counts still add up to its successes.
-  const auto other = run_mimic::run({"eval", "--checkpoint", (dir / "final.ckpt").string(), "--seed", "4", "--quiet",
-                                     "--episodes", "10"});
+  const auto other = run_mimic::run(
+      {"eval", "--checkpoint", (dir / "final.ckpt").string(), "--seed", "4", "--quiet", "--episodes", "10"});
   ASSERT_EQ(other.status, 0) << other.err;
   EXPECT_EQ(route_total(line_with(other.err, "routes of successful episodes:")), successes(other.out, 10)) << other.err;
 }

@@ -17,7 +17,8 @@ namespace fs = std::filesystem;
 TEST(CliExport, NpzHoldsTheStateDictBitwise) {
   const auto run = extras::tiny_run("gaussian", "export-gaussian");
   const auto out = extras::scratch() / "g.npz";
-  const auto r = run_mimic::run({"export", "--checkpoint", (run / "final.ckpt").string(), "--format", "npz", "--out", out.string()});
+  const auto r = run_mimic::run(
+      {"export", "--checkpoint", (run / "final.ckpt").string(), "--format", "npz", "--out", out.string()});
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_NE(r.out.find("trunk.0.weight [128, 11] float32"), std::string::npos) << r.out;
   auto ckpt = ck::read_checkpoint((run / "final.ckpt").string());
@@ -25,7 +26,7 @@ TEST(CliExport, NpzHoldsTheStateDictBitwise) {
   auto npz = ck::read_npz(out.string());
   ASSERT_TRUE(npz) << npz.error().describe();
   ASSERT_EQ(npz->size(), ckpt->parameters.size());
-  const std::vector<std::string> names = {"trunk.0.weight", "trunk.0.bias", "trunk.2.weight",
+  const std::vector<std::string> names = {"trunk.0.weight", "trunk.0.bias",   "trunk.2.weight",
                                           "trunk.2.bias",   "trunk.4.weight", "trunk.4.bias"};
   for (std::size_t i = 0; i < npz->size(); ++i) {
     EXPECT_EQ((*npz)[i].name, names[i]);
@@ -37,7 +38,8 @@ TEST(CliExport, NpzHoldsTheStateDictBitwise) {
 
 TEST(CliExport, SafetensorsCarriesMetadata) {
   const auto run = extras::tiny_run("gaussian", "export-gaussian");
-  const auto r = run_mimic::run({"export", "--checkpoint", (run / "final.ckpt").string(), "--format", "safetensors", "--quiet"});
+  const auto r =
+      run_mimic::run({"export", "--checkpoint", (run / "final.ckpt").string(), "--format", "safetensors", "--quiet"});
   ASSERT_EQ(r.status, 0) << r.err;
   const auto out = run / "final.safetensors";  // the default name
   ASSERT_TRUE(fs::exists(out));
@@ -53,7 +55,8 @@ TEST(CliExport, SafetensorsCarriesMetadata) {
 TEST(CliExport, AutoregressiveUsesTrunksNames) {
   const auto run = extras::tiny_run("autoregressive", "export-ar");
   const auto out = extras::scratch() / "ar.npz";
-  const auto r = run_mimic::run({"export", "--checkpoint", (run / "final.ckpt").string(), "--format", "npz", "--out", out.string()});
+  const auto r = run_mimic::run(
+      {"export", "--checkpoint", (run / "final.ckpt").string(), "--format", "npz", "--out", out.string()});
   ASSERT_EQ(r.status, 0) << r.err;
   auto npz = ck::read_npz(out.string());
   ASSERT_TRUE(npz);
@@ -63,7 +66,7 @@ TEST(CliExport, AutoregressiveUsesTrunksNames) {
   EXPECT_EQ((*npz)[6].name, "trunks.1.0.weight");
   EXPECT_EQ((*npz)[6].shape, (std::vector<std::int64_t>{128, 12}));  // state + the previous dim
   EXPECT_EQ((*npz)[11].name, "trunks.1.4.bias");
-  EXPECT_EQ((*npz)[11].shape, (std::vector<std::int64_t>{10}));      // 10 bins
+  EXPECT_EQ((*npz)[11].shape, (std::vector<std::int64_t>{10}));  // 10 bins
 }
 
 TEST(CliExport, BadInputIsExitTwoAndWritesNothing) {
@@ -81,7 +84,8 @@ TEST(CliExport, BadInputIsExitTwoAndWritesNothing) {
   std::string bytes = extras::slurp(run / "final.ckpt");
   bytes[bytes.size() / 2] = static_cast<char>(bytes[bytes.size() / 2] ^ 0x40);
   std::ofstream(bad, std::ios::binary) << bytes;
-  r = run_mimic::run({"export", "--checkpoint", bad.string(), "--format", "npz", "--out", (extras::scratch() / "c.npz").string()});
+  r = run_mimic::run(
+      {"export", "--checkpoint", bad.string(), "--format", "npz", "--out", (extras::scratch() / "c.npz").string()});
   EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.err.find(bad.string()), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(extras::scratch() / "c.npz"));
@@ -92,10 +96,33 @@ TEST(CliExport, BadInputIsExitTwoAndWritesNothing) {
 // strict load_state_dict takes it (ema by default, raw with --weights raw).
 TEST(CliExport, DiffusionExportsOneWeightSetUnderTheReferenceNames) {
   const auto dir = extras::scratch() / "export-diffusion";
-  const auto t = run_mimic::run({"train", "--env", "reacher-v4", "--algo", "diffusion", "--policy", "diffusion", "--recipe",
-                                 "maniskill", "--expert-episodes", "4", "--set", "total_iters=40", "--set", "batch_size=16",
-                                 "--set", "down_dims=16,32", "--set", "embed_dim=16", "--set", "eval_every=0", "--set",
-                                 "eval_episodes=2", "--set", "ema=1", "--out", dir.string()});
+  const auto t = run_mimic::run({"train",
+                                 "--env",
+                                 "reacher-v4",
+                                 "--algo",
+                                 "diffusion",
+                                 "--policy",
+                                 "diffusion",
+                                 "--recipe",
+                                 "maniskill",
+                                 "--expert-episodes",
+                                 "4",
+                                 "--set",
+                                 "total_iters=40",
+                                 "--set",
+                                 "batch_size=16",
+                                 "--set",
+                                 "down_dims=16,32",
+                                 "--set",
+                                 "embed_dim=16",
+                                 "--set",
+                                 "eval_every=0",
+                                 "--set",
+                                 "eval_episodes=2",
+                                 "--set",
+                                 "ema=1",
+                                 "--out",
+                                 dir.string()});
   ASSERT_EQ(t.status, 0) << t.err;
   const auto ckpt_path = (dir / "final.ckpt").string();
   auto ckpt = ck::read_checkpoint(ckpt_path);
@@ -103,8 +130,8 @@ TEST(CliExport, DiffusionExportsOneWeightSetUnderTheReferenceNames) {
   std::map<std::string, const ck::NamedTensor*> by_name;
   for (const auto& p : ckpt->parameters) by_name[p.name] = &p;
   auto exported = [&](const std::vector<std::string>& extra, const std::string& file) {
-    std::vector<std::string> args = {"export", "--checkpoint", ckpt_path, "--format", "npz", "--quiet",
-                                     "--out", (dir / file).string()};
+    std::vector<std::string> args = {"export", "--checkpoint", ckpt_path, "--format",
+                                     "npz",    "--quiet",      "--out",   (dir / file).string()};
     args.insert(args.end(), extra.begin(), extra.end());
     const auto r = run_mimic::run(args);
     EXPECT_EQ(r.status, 0) << r.err;
@@ -133,11 +160,12 @@ TEST(CliExport, DiffusionExportsOneWeightSetUnderTheReferenceNames) {
   // --weights raw on a checkpoint without raw weights, or an unknown choice: exit 2, nothing written.
   const auto gauss = extras::tiny_run("gaussian", "export-gaussian");
   const auto none = dir / "none.npz";
-  auto r = run_mimic::run({"export", "--checkpoint", (gauss / "final.ckpt").string(), "--format", "npz", "--weights", "raw",
-                           "--out", none.string()});
+  auto r = run_mimic::run({"export", "--checkpoint", (gauss / "final.ckpt").string(), "--format", "npz", "--weights",
+                           "raw", "--out", none.string()});
   EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.err.find("raw"), std::string::npos) << r.err;
-  r = run_mimic::run({"export", "--checkpoint", ckpt_path, "--format", "npz", "--weights", "shadow", "--out", none.string()});
+  r = run_mimic::run(
+      {"export", "--checkpoint", ckpt_path, "--format", "npz", "--weights", "shadow", "--out", none.string()});
   EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.err.find("shadow"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(none));

@@ -2,8 +2,8 @@
 // only (plain lines in a file, a redrawn bar on a terminal, driven here through a pseudo-terminal),
 // stdout carries the handout's lines and the summary exactly once, and on a terminal the bar never
 // lands in front of a handout line.
-#include <gtest/gtest.h>
 #include <fcntl.h>
+#include <gtest/gtest.h>
 #include <spawn.h>
 #include <stdlib.h>
 #include <sys/wait.h>
@@ -130,8 +130,9 @@ std::string scratch(const std::string& name) {
   return "/tmp/mimic-cli-progress-" + std::to_string(::getpid()) + "-" + name;
 }
 
-const std::vector<std::string> kBc = {"train", "--env", "reacher-v4", "--algo", "bc", "--policy", "gaussian",
-                                      "--expert-episodes", "2", "--set", "num_epochs=20", "--set", "eval_episodes=4"};
+const std::vector<std::string> kBc = {"train",         "--env",    "reacher-v4",        "--algo", "bc",
+                                      "--policy",      "gaussian", "--expert-episodes", "2",      "--set",
+                                      "num_epochs=20", "--set",    "eval_episodes=4"};
 
 }  // namespace
 

@@ -35,12 +35,15 @@ bool have_ffprobe() { return !sh("command -v ffprobe").empty() && !sh("command -
 
 // "width,height,frame rate,decoded frame count" of the first video stream.
 std::string probe(const fs::path& file) {
-  return sh("ffprobe -v error -count_frames -select_streams v:0 -show_entries "
-            "stream=width,height,r_frame_rate,nb_read_frames -of csv=p=0 '" + file.string() + "'");
+  return sh(
+      "ffprobe -v error -count_frames -select_streams v:0 -show_entries "
+      "stream=width,height,r_frame_rate,nb_read_frames -of csv=p=0 '" +
+      file.string() + "'");
 }
 
 fs::path scratch(const std::string& name) {
-  const fs::path dir = fs::path(MIMIC_BINARY_DIR) / "test_scratch" / ("cli_render_" + std::to_string(::getpid())) / name;
+  const fs::path dir =
+      fs::path(MIMIC_BINARY_DIR) / "test_scratch" / ("cli_render_" + std::to_string(::getpid())) / name;
   fs::remove_all(dir);
   fs::create_directories(dir);
   return dir;
@@ -53,8 +56,8 @@ TEST(CliRender, ReacherVideoHasOneFramePerResetAndStepAtFiftyFps) {
   if (!listed("reacher")) GTEST_SKIP() << "envs.reacher not built";
   if (!have_ffprobe()) GTEST_SKIP() << "ffmpeg/ffprobe not installed";
   const fs::path dir = scratch("reacher");
-  const auto r = run_mimic::run({"render", "--env", "reacher", "--expert", "--episodes", "2", "--seed", "4", "--out",
-                                 (dir / "r.mp4").string()});
+  const auto r = run_mimic::run(
+      {"render", "--env", "reacher", "--expert", "--episodes", "2", "--seed", "4", "--out", (dir / "r.mp4").string()});
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_EQ(probe(dir / "r.mp4"), "480,480,50/1,102");
   const auto g = run_mimic::run({"render", "--env", "reacher", "--episodes", "1", "--seed", "4", "--size", "512",
@@ -69,11 +72,13 @@ TEST(CliRender, PendulumPngFramesAndNoHalfWrittenOutputOnFailure) {
   if (!listed("inverted-pendulum")) GTEST_SKIP() << "envs.inverted_pendulum not built";
   const fs::path dir = scratch("pendulum");
   const std::string frames = (dir / "frames").string() + "/";
-  const auto r = run_mimic::run({"render", "--env", "inverted-pendulum", "--expert", "--max-steps", "20",
-                                 "--episodes", "3", "--out", frames});
+  const auto r = run_mimic::run(
+      {"render", "--env", "inverted-pendulum", "--expert", "--max-steps", "20", "--episodes", "3", "--out", frames});
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_EQ(std::distance(fs::directory_iterator(dir / "frames"), fs::directory_iterator{}), 63);  // LQR survives
-  if (have_ffprobe()) EXPECT_EQ(sh("ffprobe -v error -show_entries stream=width,height -of csv=p=0 '" + frames + "frame_000062.png'"), "480,480");
+  if (have_ffprobe())
+    EXPECT_EQ(sh("ffprobe -v error -show_entries stream=width,height -of csv=p=0 '" + frames + "frame_000062.png'"),
+              "480,480");
   // The directory is now non-empty: a second render refuses and leaves it as it was.
   const auto again = run_mimic::run({"render", "--env", "inverted-pendulum", "--out", frames});
   EXPECT_EQ(again.status, 2);

@@ -48,11 +48,13 @@ TEST(CliRenderPolicy, CheckpointPicksEnvAndEpisodeLengthAndMismatchesAreBadInput
   const fs::path dir = scratch();
   const std::string ckpt = save_policy(dir, 11);
   const std::string frames = (dir / "frames").string() + "/";
-  const auto r = run_mimic::run({"render", "--checkpoint", ckpt, "--episodes", "2", "--deterministic", "--out", frames});
+  const auto r =
+      run_mimic::run({"render", "--checkpoint", ckpt, "--episodes", "2", "--deterministic", "--out", frames});
   ASSERT_EQ(r.status, 0) << r.err;
   // env from the checkpoint (reacher-v4), 20-step episodes from its episode_length: 2 x 21 frames.
   EXPECT_EQ(std::distance(fs::directory_iterator(dir / "frames"), fs::directory_iterator{}), 42);
-  const auto wrong = run_mimic::run({"render", "--checkpoint", ckpt, "--env", "reacher", "--out", (dir / "x.mp4").string()});
+  const auto wrong =
+      run_mimic::run({"render", "--checkpoint", ckpt, "--env", "reacher", "--out", (dir / "x.mp4").string()});
   EXPECT_EQ(wrong.status, 2);
   EXPECT_EQ(wrong.err, "checkpoint " + ckpt + ": obs_dim 11 != env obs_dim 10\n");
   const auto missing = run_mimic::run({"render", "--checkpoint", "no/such.ckpt", "--out", (dir / "x.mp4").string()});

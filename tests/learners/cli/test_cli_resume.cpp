@@ -105,11 +105,11 @@ TEST(CliResume, BehaviourCloningKilledAndResumedIsBitwiseTheWholeRun) {
 }
 
 TEST(CliResume, DaggerKilledAndResumedIsBitwiseTheWholeRun) {
-  check_resume("dagger",
-               {"train", "--env", "reacher-v4", "--algo", "dagger", "--policy", "gaussian", "--expert-episodes", "2",
-                "--set", "num_dagger_iters=8", "--set", "epochs_per_iter=5", "--set", "eval_every=3",
-                "--set", "eval_episodes=10"},
-               "dagger: round", 1, 6);
+  check_resume(
+      "dagger",
+      {"train", "--env", "reacher-v4", "--algo", "dagger", "--policy", "gaussian", "--expert-episodes", "2", "--set",
+       "num_dagger_iters=8", "--set", "epochs_per_iter=5", "--set", "eval_every=3", "--set", "eval_episodes=10"},
+      "dagger: round", 1, 6);
 }
 
 TEST(CliResume, ReinforceKilledAndResumedIsBitwiseTheWholeRun) {
@@ -119,8 +119,8 @@ TEST(CliResume, ReinforceKilledAndResumedIsBitwiseTheWholeRun) {
   // which is block-buffered on a pipe and reached the test only once training had ended, so a kill
   // keyed on them raced with the run's end.)
   check_resume("reinforce",
-               {"main", "--task", "policy_gradient", "--set", "num_iters=40", "--set", "num_trajs=30",
-                "--set", "log_every=1", "--set", "eval_every=7", "--set", "eval_episodes=10"},
+               {"main", "--task", "policy_gradient", "--set", "num_iters=40", "--set", "num_trajs=30", "--set",
+                "log_every=1", "--set", "eval_every=7", "--set", "eval_episodes=10"},
                "reinforce: iteration", 1, 7);
 }
 
@@ -129,10 +129,35 @@ TEST(CliResume, DiffusionKilledAndResumedIsBitwiseTheWholeRun) {
   // network: 80 steps, a snapshot every 4, killed after a random "diffusion: step" line (one per
   // 4 steps), so the resumed run restarts mid-epoch with EMA, AdamW and the batch stream restored.
   check_resume("diffusion",
-               {"train", "--env", "reacher-v4", "--algo", "diffusion", "--policy", "diffusion", "--recipe", "maniskill",
-                "--expert-episodes", "4", "--set", "total_iters=80", "--set", "batch_size=16", "--set", "down_dims=16,32",
-                "--set", "embed_dim=16", "--set", "eval_every=30", "--set", "periodic_eval_episodes=3",
-                "--set", "eval_episodes=5", "--sampler", "ddim", "--sampling-steps", "3"},
+               {"train",
+                "--env",
+                "reacher-v4",
+                "--algo",
+                "diffusion",
+                "--policy",
+                "diffusion",
+                "--recipe",
+                "maniskill",
+                "--expert-episodes",
+                "4",
+                "--set",
+                "total_iters=80",
+                "--set",
+                "batch_size=16",
+                "--set",
+                "down_dims=16,32",
+                "--set",
+                "embed_dim=16",
+                "--set",
+                "eval_every=30",
+                "--set",
+                "periodic_eval_episodes=3",
+                "--set",
+                "eval_episodes=5",
+                "--sampler",
+                "ddim",
+                "--sampling-steps",
+                "3"},
                "diffusion: step", 2, 18, "4");
 }
 

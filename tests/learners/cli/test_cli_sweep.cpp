@@ -16,9 +16,11 @@ namespace {
 int count_lines(const std::string& s) { return static_cast<int>(std::count(s.begin(), s.end(), '\n')); }
 
 std::vector<std::string> sweep_args(const fs::path& out) {
-  return {"sweep", "--env", "reacher-v4", "--algo", "bc", "--policy", "gaussian", "--param", "num_epochs=2,3",
-          "--seeds", "0-1", "--set", "expert_episodes=2", "--set", "eval_episodes=4", "--jobs", "2",
-          "--caption", "a test sweep", "--out", out.string()};
+  return {"sweep",     "--env",    "reacher-v4",        "--algo",         "bc",
+          "--policy",  "gaussian", "--param",           "num_epochs=2,3", "--seeds",
+          "0-1",       "--set",    "expert_episodes=2", "--set",          "eval_episodes=4",
+          "--jobs",    "2",        "--caption",         "a test sweep",   "--out",
+          out.string()};
 }
 
 }  // namespace
@@ -39,8 +41,8 @@ TEST(CliSweep, CellsAreBitwiseTheRunsAloneAndRerunsReuseThem) {
   // One cell, alone: the same flags through `mimic train`.
   const auto alone = extras::scratch() / "alone";
   r = run_mimic::run({"train", "--env", "reacher-v4", "--algo", "bc", "--policy", "gaussian", "--set",
-                      "expert_episodes=2", "--set", "eval_episodes=4", "--set", "num_epochs=3", "--seed", "1",
-                      "--out", alone.string()});
+                      "expert_episodes=2", "--set", "eval_episodes=4", "--set", "num_epochs=3", "--seed", "1", "--out",
+                      alone.string()});
   ASSERT_EQ(r.status, 0) << r.err;
   const auto cell = out / "cells" / "num_epochs=3" / "seed-1";
   ASSERT_TRUE(fs::exists(cell / "final.ckpt"));
@@ -49,7 +51,8 @@ TEST(CliSweep, CellsAreBitwiseTheRunsAloneAndRerunsReuseThem) {
   EXPECT_EQ(extras::slurp(cell / "eval.json"), extras::slurp(alone / "eval.json"));
   EXPECT_EQ(extras::slurp(cell / "stdout.txt"), r.out);  // the handout lines, unchanged
   // A different seed is a different run (the comparison above can fail).
-  EXPECT_FALSE(extras::slurp(out / "cells" / "num_epochs=3" / "seed-0" / "final.ckpt") == extras::slurp(alone / "final.ckpt"));
+  EXPECT_FALSE(extras::slurp(out / "cells" / "num_epochs=3" / "seed-0" / "final.ckpt") ==
+               extras::slurp(alone / "final.ckpt"));
 
   // The same command again reuses all four cells and rewrites the same CSV rows.
   r = run_mimic::run(sweep_args(out));

@@ -38,8 +38,9 @@ std::string test_line(const std::string& out, int k) {
 TEST(CliVideo, FirstEvaluationEpisodesAreFilmedAtomically) {
   if (!video_probe::have_ffmpeg()) GTEST_SKIP() << "ffmpeg/ffprobe not on PATH";
   const std::string run = scratch("bc");
-  const auto r = run_mimic::run({"train", "--env", "reacher-v4", "--algo", "bc", "--policy", "gaussian", "--expert-episodes",
-                                 "2", "--set", "num_epochs=3", "--set", "eval_episodes=4", "--video", "2", "--out", run});
+  const auto r =
+      run_mimic::run({"train", "--env", "reacher-v4", "--algo", "bc", "--policy", "gaussian", "--expert-episodes", "2",
+                      "--set", "num_epochs=3", "--set", "eval_episodes=4", "--video", "2", "--out", run});
   ASSERT_EQ(r.status, 0) << r.err;
   std::vector<std::string> names;
   for (const auto& e : fs::directory_iterator(run + "/videos")) names.push_back(e.path().filename().string());
@@ -80,8 +81,8 @@ TEST(CliVideo, FlagAloneFilmsThreeAndNeverMoreThanTheEvaluation) {
 
 TEST(CliVideo, BadCountIsExitTwoBeforeAnythingIsWritten) {
   const std::string run = scratch("bad");
-  const auto r = run_mimic::run({"train", "--env", "reacher-v4", "--algo", "bc", "--policy", "gaussian", "--video", "-1",
-                                 "--out", run});
+  const auto r = run_mimic::run(
+      {"train", "--env", "reacher-v4", "--algo", "bc", "--policy", "gaussian", "--video", "-1", "--out", run});
   EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.err.find("--video"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(run));
@@ -93,18 +94,29 @@ TEST(CliPreset, HandoutDaggerResolvesToAlgorithmsFourTwo) {
   // deterministic rollouts of 50 steps per iteration; evaluation deterministic over 100 episodes.
   const auto r = run_mimic::run({"main", "--task", "dagger", "--preset", "handout", "--help-config"});
   ASSERT_EQ(r.status, 0) << r.err;
-  EXPECT_NE(r.out.find("config keys of algo dagger (mlp course 571 defaults on reacher-v4)"), std::string::npos) << r.out;
-  const std::map<std::string, std::string> want = {
-      {"hidden_dim", "1000"},       {"hidden_depth", "3"},         {"lr", "1e-3"},
-      {"num_dagger_iters", "10"},   {"epochs_per_iter", "400"},    {"batch_size", "32"},
-      {"mse_reduction", "mean_all"}, {"num_trajs_per_dagger", "10"}, {"episode_length", "50"},
-      {"rollout_deterministic", "true"}, {"expert_episodes", "5"}, {"beta_schedule", "none"},
-      {"eval_deterministic", "true"}, {"eval_episodes", "100"},    {"log_every", "0"}};
+  EXPECT_NE(r.out.find("config keys of algo dagger (mlp course 571 defaults on reacher-v4)"), std::string::npos)
+      << r.out;
+  const std::map<std::string, std::string> want = {{"hidden_dim", "1000"},
+                                                   {"hidden_depth", "3"},
+                                                   {"lr", "1e-3"},
+                                                   {"num_dagger_iters", "10"},
+                                                   {"epochs_per_iter", "400"},
+                                                   {"batch_size", "32"},
+                                                   {"mse_reduction", "mean_all"},
+                                                   {"num_trajs_per_dagger", "10"},
+                                                   {"episode_length", "50"},
+                                                   {"rollout_deterministic", "true"},
+                                                   {"expert_episodes", "5"},
+                                                   {"beta_schedule", "none"},
+                                                   {"eval_deterministic", "true"},
+                                                   {"eval_episodes", "100"},
+                                                   {"log_every", "0"}};
   std::map<std::string, std::string> got;
   std::size_t start = 0;
   while ((start = r.out.find('\n', start)) != std::string::npos) {
     ++start;
-    const auto open = r.out.find(" (", start), comma = r.out.find(", default ", start), close = r.out.find("): ", start);
+    const auto open = r.out.find(" (", start), comma = r.out.find(", default ", start),
+               close = r.out.find("): ", start);
     if (open == std::string::npos || comma == std::string::npos || close == std::string::npos) break;
     got[r.out.substr(start, open - start)] = r.out.substr(comma + 10, close - comma - 10);
   }

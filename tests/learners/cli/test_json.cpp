@@ -13,8 +13,13 @@ TEST(Json, NumbersHaveSeventeenSignificantDigitsAndRoundTrip) {
   EXPECT_EQ(cli::json_number(0.1), "0.10000000000000001");
   EXPECT_EQ(cli::json_number(1.0), "1");
   EXPECT_EQ(cli::json_number(-0.0), "-0");
-  const std::vector<double> values = {0.1, 1.0 / 3.0, -2.5e-300, 6.02214076e23, 3.141592653589793,
-                                      std::nextafter(1.0, 2.0), std::numeric_limits<double>::denorm_min()};
+  const std::vector<double> values = {0.1,
+                                      1.0 / 3.0,
+                                      -2.5e-300,
+                                      6.02214076e23,
+                                      3.141592653589793,
+                                      std::nextafter(1.0, 2.0),
+                                      std::numeric_limits<double>::denorm_min()};
   for (const double v : values) {
     const std::string s = cli::json_number(v);
     EXPECT_EQ(std::strtod(s.c_str(), nullptr), v) << s;
@@ -26,9 +31,7 @@ TEST(Json, NonFiniteBecomesNull) {
   EXPECT_EQ(cli::json_number(-std::numeric_limits<double>::infinity()), "null");
 }
 
-TEST(Json, StringsAreEscaped) {
-  EXPECT_EQ(cli::json_string("a\"b\\c\nd\x01"), "\"a\\\"b\\\\c\\nd\\u0001\"");
-}
+TEST(Json, StringsAreEscaped) { EXPECT_EQ(cli::json_string("a\"b\\c\nd\x01"), "\"a\\\"b\\\\c\\nd\\u0001\""); }
 
 TEST(Json, LineKeepsFieldOrder) {
   const std::vector<double> xs = {1.5, -2.0};

@@ -95,10 +95,12 @@ TEST(Progress, BarRedrawsInPlaceThrottledAndEndsWithNewline) {
   const std::string s = cap.text();
   EXPECT_EQ(s.front(), '\r');
   EXPECT_EQ(s.back(), '\n');
-  EXPECT_EQ(lines_of(s).size(), 1u);  // one terminal line, redrawn
+  EXPECT_EQ(lines_of(s).size(), 1u);                 // one terminal line, redrawn
   EXPECT_NE(s.find("\r\x1b[K"), std::string::npos);  // clear()
-  EXPECT_NE(s.find("[########################] 100% reinforce: iteration 100/100, 100 it, 100 it/s"), std::string::npos) << s;
-  EXPECT_NE(s.find("\r[------------------------]   1% reinforce: iteration 1/100, 1 it, 100 it/s"), std::string::npos) << s;
+  EXPECT_NE(s.find("[########################] 100% reinforce: iteration 100/100, 100 it, 100 it/s"), std::string::npos)
+      << s;
+  EXPECT_NE(s.find("\r[------------------------]   1% reinforce: iteration 1/100, 1 it, 100 it/s"), std::string::npos)
+      << s;
 }
 
 TEST(Progress, OffWritesNothingAndStylesParse) {

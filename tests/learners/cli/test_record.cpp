@@ -126,8 +126,8 @@ TEST(Record, CollectInfoReplayRoundTripThroughTheBinary) {
   const fs::path dir = scratch("roundtrip");
   for (const std::string& name : names) {
     const std::string file = (dir / (name + ".h5")).string(), minari = (dir / (name + "-minari")).string();
-    const auto c = run_mimic::run({"collect", "--env", name, "--expert", "--episodes", "4", "--seed", "2", "--max-steps",
-                                   "60", "--out", file, "--minari-dir", minari});
+    const auto c = run_mimic::run({"collect", "--env", name, "--expert", "--episodes", "4", "--seed", "2",
+                                   "--max-steps", "60", "--out", file, "--minari-dir", minari});
     ASSERT_EQ(c.status, 0) << c.err;
     EXPECT_TRUE(fs::exists(fs::path(minari) / "data" / "main_data.hdf5"));
     EXPECT_TRUE(fs::exists(fs::path(minari) / "data" / "metadata.json"));
@@ -136,7 +136,8 @@ TEST(Record, CollectInfoReplayRoundTripThroughTheBinary) {
     EXPECT_NE(info.out.find("episodes: 4"), std::string::npos) << info.out;
     EXPECT_NE(info.out.find("env: " + name), std::string::npos) << info.out;
     EXPECT_NE(info.out.find("success rate: "), std::string::npos) << info.out;
-    const auto rep = run_mimic::run({"replay", "--env", name, "--max-steps", "60", "--dataset", file, "--tolerance", "1e-12"});
+    const auto rep =
+        run_mimic::run({"replay", "--env", name, "--max-steps", "60", "--dataset", file, "--tolerance", "1e-12"});
     ASSERT_EQ(rep.status, 0) << rep.out << rep.err;
     EXPECT_NE(rep.out.find("replayed 4 episode(s)"), std::string::npos) << rep.out;
     EXPECT_NE(rep.out.find("max state deviation 0\n"), std::string::npos) << rep.out;
@@ -175,14 +176,16 @@ TEST(Record, BadDatasetInputIsExitTwoNamingThePath) {
     EXPECT_NE(wrong.err.find("dataset " + file + ": "), std::string::npos) << wrong.err;
   }
   // collect into an existing directory path is refused and nothing is left behind.
-  const auto onto_dir = run_mimic::run({"collect", "--env", names[0], "--expert", "--episodes", "1", "--out", dir.string()});
+  const auto onto_dir =
+      run_mimic::run({"collect", "--env", names[0], "--expert", "--episodes", "1", "--out", dir.string()});
   EXPECT_EQ(onto_dir.status, 2);
   EXPECT_NE(onto_dir.err.find("is a directory"), std::string::npos) << onto_dir.err;
 }
 
 TEST(Record, TwoRouteDemonstrationsAreLabelledAndInfoReportsTheSplit) {
   const auto names = reg::env_names();
-  if (std::find(names.begin(), names.end(), "pointmaze-course") == names.end()) GTEST_SKIP() << "envs.point_maze not built";
+  if (std::find(names.begin(), names.end(), "pointmaze-course") == names.end())
+    GTEST_SKIP() << "envs.point_maze not built";
   const fs::path dir = scratch("two_route");
   const std::string file = (dir / "two.h5").string();
   const auto c = run_mimic::run({"collect", "--env", "pointmaze-course", "--expert", "--expert-mode", "two-route",
@@ -205,7 +208,9 @@ TEST(Record, TwoRouteDemonstrationsAreLabelledAndInfoReportsTheSplit) {
   EXPECT_NE(info.out.find("right " + std::to_string(right)), std::string::npos) << info.out;
   // The course controller (default mode) always takes the left corridor.
   const std::string course = (dir / "course.h5").string();
-  ASSERT_EQ(run_mimic::run({"collect", "--env", "pointmaze-course", "--expert", "--episodes", "6", "--out", course}).status, 0);
+  ASSERT_EQ(
+      run_mimic::run({"collect", "--env", "pointmaze-course", "--expert", "--episodes", "6", "--out", course}).status,
+      0);
   const auto course_info = run_mimic::run({"dataset", "info", course});
   EXPECT_NE(course_info.out.find("route: left 6"), std::string::npos) << course_info.out;
 }

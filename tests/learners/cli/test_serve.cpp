@@ -148,7 +148,8 @@ TEST(Serve, TrajectoryIsBitwiseTheBatchedOne) {
     json req = {{"cmd", "step"}, {"action", {actions[0], actions[1]}}};
     // Through the 17-digit text form, as a client sends it.
     std::ostringstream text;
-    text << R"({"cmd":"step","action":[)" << cli::json_number(actions[0]) << "," << cli::json_number(actions[1]) << "]}";
+    text << R"({"cmd":"step","action":[)" << cli::json_number(actions[0]) << "," << cli::json_number(actions[1])
+         << "]}";
     r = ask(s, text.str());
     ASSERT_EQ(r["ok"], true);
     EXPECT_EQ(r["obs"].get<std::vector<double>>(), std::vector<double>(env.obs(d, 0).begin(), env.obs(d, 0).end()));

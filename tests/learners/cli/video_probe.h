@@ -30,9 +30,10 @@ inline std::string capture(const std::string& command) {
 // for the first video stream (empty when ffprobe cannot read the file).
 inline std::map<std::string, std::string> probe(const std::string& file) {
   std::map<std::string, std::string> kv;
-  const std::string text = capture("ffprobe -v error -select_streams v:0 -count_frames -show_entries "
-                                   "stream=codec_name,width,height,pix_fmt,nb_read_frames,r_frame_rate -of default=nw=1 '" +
-                                   file + "'");
+  const std::string text = capture(
+      "ffprobe -v error -select_streams v:0 -count_frames -show_entries "
+      "stream=codec_name,width,height,pix_fmt,nb_read_frames,r_frame_rate -of default=nw=1 '" +
+      file + "'");
   std::size_t start = 0;
   while (start < text.size()) {
     const auto end = text.find('\n', start);

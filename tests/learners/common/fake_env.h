@@ -64,7 +64,10 @@ class Point final : public mimic::envs::Env {
 // Proportional expert a = clip(−4·x); counts its calls so tests can check "relabel once".
 class PointExpert final : public mimic::envs::Expert {
  public:
-  void prepare(int n_envs, std::uint64_t) override { calls.assign(n_envs, 0); begins.assign(n_envs, 0); }
+  void prepare(int n_envs, std::uint64_t) override {
+    calls.assign(n_envs, 0);
+    begins.assign(n_envs, 0);
+  }
   void begin_episode(int i, std::span<const double>) override { ++begins[i]; }
   void act(int i, std::span<const double> obs, std::span<double> action) override {
     ++calls[i];

@@ -40,7 +40,8 @@ struct RlPair {
 
 // The pair for obs_dim -> act_dim with `hidden_dim` units, initialised from Rng(policy_seed) and
 // Rng(baseline_seed).
-inline RlPair rl_pair(int obs_dim, int act_dim, int hidden_dim, std::uint64_t policy_seed, std::uint64_t baseline_seed) {
+inline RlPair rl_pair(int obs_dim, int act_dim, int hidden_dim, std::uint64_t policy_seed,
+                      std::uint64_t baseline_seed) {
   mimic::policies::PolicySpec s;
   s.kind = mimic::policies::PolicyKind::gaussian;
   s.obs_dim = obs_dim;

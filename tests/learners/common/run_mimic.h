@@ -23,7 +23,8 @@ inline std::string mimic_binary() { return std::string(MIMIC_BINARY_DIR) + "/mim
 // Runs `mimic <args> --seed S --out <build>/learning-runs/<tag>-S` from the build dir.
 inline Summary run_mimic(const std::string& args, int seed, const std::string& tag) {
   const std::string out = std::string(MIMIC_BINARY_DIR) + "/learning-runs/" + tag + "-" + std::to_string(seed);
-  const std::string cmd = mimic_binary() + " " + args + " --seed " + std::to_string(seed) + " --out " + out + " 2>/dev/null";
+  const std::string cmd =
+      mimic_binary() + " " + args + " --seed " + std::to_string(seed) + " --out " + out + " 2>/dev/null";
   Summary s;
   std::FILE* pipe = popen(cmd.c_str(), "r");
   if (!pipe) return s;

@@ -38,12 +38,23 @@ TEST(Aliases, ReacherGaussianBcIs579Table) {
   EXPECT_EQ(plan->algo, "bc");
   EXPECT_EQ(plan->policy, "gaussian");
   EXPECT_EQ(plan->handout_checkpoint, "gaussian_reacher_behavior_cloning_final");
-  expect_values(resolved(*plan), {{"num_epochs", "500"}, {"batch_size", "32"}, {"lr", "0.0001"},
-                                  {"hidden_dim", "128"}, {"hidden_depth", "2"}, {"episode_length", "50"},
-                                  {"eval_episodes", "100"}, {"eval_deterministic", "false"},
-                                  {"expert_episodes", "5"}, {"clamp_log_std", "true"}, {"log_std_min", "-5"},
-                                  {"log_std_max", "2"}, {"std_eps", "1e-8"}, {"normalize_obs", "false"},
-                                  {"normalize_actions", "false"}, {"seed", "0"}, {"log_every", "1"},
+  expect_values(resolved(*plan), {{"num_epochs", "500"},
+                                  {"batch_size", "32"},
+                                  {"lr", "0.0001"},
+                                  {"hidden_dim", "128"},
+                                  {"hidden_depth", "2"},
+                                  {"episode_length", "50"},
+                                  {"eval_episodes", "100"},
+                                  {"eval_deterministic", "false"},
+                                  {"expert_episodes", "5"},
+                                  {"clamp_log_std", "true"},
+                                  {"log_std_min", "-5"},
+                                  {"log_std_max", "2"},
+                                  {"std_eps", "1e-8"},
+                                  {"normalize_obs", "false"},
+                                  {"normalize_actions", "false"},
+                                  {"seed", "0"},
+                                  {"log_every", "1"},
                                   {"expert_mode", "course-mlp"}});
 }
 
@@ -53,10 +64,16 @@ TEST(Aliases, PointmazeBcAndAutoregressive) {
     ASSERT_TRUE(plan);
     EXPECT_EQ(plan->env, "pointmaze-course");
     EXPECT_EQ(plan->handout_checkpoint, policy + "_pointmaze_behavior_cloning_final");
-    expect_values(resolved(*plan), {{"num_epochs", "10"}, {"batch_size", "128"}, {"lr", "1e-4"},
-                                    {"episode_length", "300"}, {"eval_episodes", "100"},
-                                    {"eval_deterministic", "false"}, {"expert_episodes", "200"}, {"bins", "10"},
-                                    {"ac_margin", "0.1"}, {"ar_condition", "centres"}});
+    expect_values(resolved(*plan), {{"num_epochs", "10"},
+                                    {"batch_size", "128"},
+                                    {"lr", "1e-4"},
+                                    {"episode_length", "300"},
+                                    {"eval_episodes", "100"},
+                                    {"eval_deterministic", "false"},
+                                    {"expert_episodes", "200"},
+                                    {"bins", "10"},
+                                    {"ac_margin", "0.1"},
+                                    {"ar_condition", "centres"}});
   }
 }
 
@@ -65,13 +82,20 @@ TEST(Aliases, DaggerLoops579) {
   ASSERT_TRUE(reacher);
   EXPECT_EQ(reacher->algo, "dagger");
   Config c = resolved(*reacher);
-  expect_values(c, {{"lr", "1e-3"}, {"num_dagger_iters", "10"}, {"num_trajs_per_dagger", "10"}, {"batch_size", "32"},
-                    {"num_epochs", "500"}, {"epochs_per_iter", "-1"}, {"rollout_deterministic", "false"},
-                    {"beta_schedule", "none"}, {"episode_length", "50"}, {"eval_deterministic", "false"}});
+  expect_values(c, {{"lr", "1e-3"},
+                    {"num_dagger_iters", "10"},
+                    {"num_trajs_per_dagger", "10"},
+                    {"batch_size", "32"},
+                    {"num_epochs", "500"},
+                    {"epochs_per_iter", "-1"},
+                    {"rollout_deterministic", "false"},
+                    {"beta_schedule", "none"},
+                    {"episode_length", "50"},
+                    {"eval_deterministic", "false"}});
   auto maze = resolve_main({"pointmaze", "dagger", "autoregressive", "", ""});
   ASSERT_TRUE(maze);
-  expect_values(resolved(*maze), {{"num_epochs", "10"}, {"batch_size", "128"}, {"episode_length", "300"},
-                                  {"expert_episodes", "200"}});
+  expect_values(resolved(*maze),
+                {{"num_epochs", "10"}, {"batch_size", "128"}, {"episode_length", "300"}, {"expert_episodes", "200"}});
 }
 
 TEST(Aliases, Task571) {
@@ -80,15 +104,25 @@ TEST(Aliases, Task571) {
   EXPECT_EQ(bc->env, "reacher-v4");
   EXPECT_EQ(bc->policy, "mlp");
   EXPECT_EQ(bc->handout_checkpoint, "bc_final");
-  expect_values(resolved(*bc), {{"hidden_dim", "128"}, {"hidden_depth", "2"}, {"lr", "1e-3"}, {"num_epochs", "500"},
-                                {"batch_size", "32"}, {"eval_deterministic", "true"}, {"eval_episodes", "100"},
-                                {"episode_length", "50"}, {"log_every", "50"}, {"log_divisor", "10"},
+  expect_values(resolved(*bc), {{"hidden_dim", "128"},
+                                {"hidden_depth", "2"},
+                                {"lr", "1e-3"},
+                                {"num_epochs", "500"},
+                                {"batch_size", "32"},
+                                {"eval_deterministic", "true"},
+                                {"eval_episodes", "100"},
+                                {"episode_length", "50"},
+                                {"log_every", "50"},
+                                {"log_divisor", "10"},
                                 {"expert_mode", "course-mlp"}});
   auto dagger = resolve_main({"", "", "", "dagger", ""});
   ASSERT_TRUE(dagger);
   EXPECT_EQ(dagger->handout_checkpoint, "dagger_final");
-  expect_values(resolved(*dagger), {{"hidden_dim", "256"}, {"hidden_depth", "2"}, {"epochs_per_iter", "40"},
-                                    {"rollout_deterministic", "true"}, {"eval_deterministic", "true"}});
+  expect_values(resolved(*dagger), {{"hidden_dim", "256"},
+                                    {"hidden_depth", "2"},
+                                    {"epochs_per_iter", "40"},
+                                    {"rollout_deterministic", "true"},
+                                    {"eval_deterministic", "true"}});
   auto exact = resolve_main({"", "", "", "dagger", "handout"});
   ASSERT_TRUE(exact);
   expect_values(resolved(*exact), {{"hidden_dim", "1000"}, {"hidden_depth", "3"}, {"epochs_per_iter", "400"}});
@@ -97,12 +131,23 @@ TEST(Aliases, Task571) {
   EXPECT_EQ(pg->env, "inverted-pendulum-v4");
   EXPECT_EQ(pg->algo, "reinforce");
   EXPECT_EQ(pg->handout_checkpoint, "pg_final");
-  expect_values(resolved(*pg), {{"hidden_dim", "64"}, {"hidden_depth", "2"}, {"lr", "1e-3"}, {"baseline_lr", "1e-3"},
-                                {"num_iters", "100"}, {"num_trajs", "100"}, {"episode_length", "200"},
-                                {"gamma", "0.99"}, {"return_normalization", "batch"},
-                                {"baseline_epochs", "5"}, {"baseline_batch_size", "64"},
-                                {"clamp_log_std", "false"}, {"std_eps", "0"}, {"eval_deterministic", "false"},
-                                {"eval_success", "survived"}, {"eval_episodes", "100"}, {"log_every", "10"}});
+  expect_values(resolved(*pg), {{"hidden_dim", "64"},
+                                {"hidden_depth", "2"},
+                                {"lr", "1e-3"},
+                                {"baseline_lr", "1e-3"},
+                                {"num_iters", "100"},
+                                {"num_trajs", "100"},
+                                {"episode_length", "200"},
+                                {"gamma", "0.99"},
+                                {"return_normalization", "batch"},
+                                {"baseline_epochs", "5"},
+                                {"baseline_batch_size", "64"},
+                                {"clamp_log_std", "false"},
+                                {"std_eps", "0"},
+                                {"eval_deterministic", "false"},
+                                {"eval_success", "survived"},
+                                {"eval_episodes", "100"},
+                                {"log_every", "10"}});
 }
 
 TEST(Aliases, TrainMatchesMainForCourseSettings) {

@@ -59,8 +59,10 @@ TEST(CarryOver, CourseControllerPointsAtTheGoalAfterTheFirstEpisode) {
     EXPECT_NE(p.actions, reset[k].actions);
     for (int t = 0; t < p.length; ++t) {
       const double* ob = p.obs.data() + 4 * t;
-      EXPECT_EQ(p.actions[2 * t], std::clamp(10.0 * (-2.0 - ob[0]) - ob[2], -1.0, 1.0)) << "episode " << k << " step " << t;
-      EXPECT_EQ(p.actions[2 * t + 1], std::clamp(10.0 * (2.0 - ob[1]) - ob[3], -1.0, 1.0)) << "episode " << k << " step " << t;
+      EXPECT_EQ(p.actions[2 * t], std::clamp(10.0 * (-2.0 - ob[0]) - ob[2], -1.0, 1.0))
+          << "episode " << k << " step " << t;
+      EXPECT_EQ(p.actions[2 * t + 1], std::clamp(10.0 * (2.0 - ob[1]) - ob[3], -1.0, 1.0))
+          << "episode " << k << " step " << t;
     }
     EXPECT_EQ(p.obs, again[k].obs);  // deterministic
   }

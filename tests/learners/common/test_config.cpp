@@ -55,12 +55,16 @@ TEST(Config, BadValueNamesTheType) {
 
 TEST(Config, MergesJsonFileAndReportsThePath) {
   const std::string path = std::string(MIMIC_BINARY_DIR) + "/test_config.json";
-  { std::ofstream(path) << R"({"num_epochs": 7, "lr": 0.5, "policy": "mlp"})"; }
+  {
+    std::ofstream(path) << R"({"num_epochs": 7, "lr": 0.5, "policy": "mlp"})";
+  }
   Config c = bc_config();
   ASSERT_TRUE(c.merge_json_file(path));
   EXPECT_EQ(c.integer("num_epochs"), 7);
   EXPECT_EQ(c.text("policy"), "mlp");
-  { std::ofstream(path) << R"({"epochs": 7})"; }
+  {
+    std::ofstream(path) << R"({"epochs": 7})";
+  }
   auto r = c.merge_json_file(path);
   ASSERT_FALSE(r);
   EXPECT_EQ(r.error().describe().rfind(path + ": unknown config key 'epochs'", 0), 0u);

@@ -41,7 +41,8 @@ TEST(DiffusionChunks, CourseWindowsRepeatTheEdges) {
       EXPECT_EQ(w.obs[(i * To + k) * 2], static_cast<float>(t));
       EXPECT_EQ(w.obs[(i * To + k) * 2 + 1], static_cast<float>(100 + t));
     }
-    for (int k = 0; k < Tp; ++k) EXPECT_EQ(w.actions[i * Tp + k], static_cast<float>(1000 + std::clamp(idx + k, 0, L - 1)));
+    for (int k = 0; k < Tp; ++k)
+      EXPECT_EQ(w.actions[i * Tp + k], static_cast<float>(1000 + std::clamp(idx + k, 0, L - 1)));
   }
   // The first action of the episode lands at window position T_o − 1 of the first window.
   EXPECT_EQ(w.actions[To - 1], 1000.0f);
@@ -121,7 +122,8 @@ TEST(DiffusionChunks, TrainingReducesTheLossOnAFixedWindowSet) {
       for (int k = 0; k < 2; ++k) d.actions.push_back(k == 0 ? 0.5f : -0.5f * (e % 2));
     demos.push_back(d);
   }
-  const auto w = ld::make_windows(demos, recipe.windowing, 3, 2, spec.obs_horizon, spec.pred_horizon, spec.action_horizon);
+  const auto w =
+      ld::make_windows(demos, recipe.windowing, 3, 2, spec.obs_horizon, spec.pred_horizon, spec.action_horizon);
   ld::Trainer trainer(policy, recipe, 9);
   double first = 0, last = 0;
   for (int s = 0; s < 300; ++s) {

@@ -30,10 +30,31 @@ fs::path scratch(const std::string& name) {
 // `mimic main --env <env> --train diffusion --policy diffusion` on a tiny network: 3 demonstrations,
 // the course recipe's single epoch, 3 evaluation episodes sampled with DDIM-3.
 std::vector<std::string> tiny_alias(const std::string& env, const fs::path& out, bool video) {
-  std::vector<std::string> a = {"main", "--env", env, "--train", "diffusion", "--policy", "diffusion", "--recipe",
-                                "course", "--expert-episodes", "3", "--set", "epochs=1", "--set", "down_dims=16,32",
-                                "--set", "embed_dim=16", "--set", "eval_episodes=3", "--sampler", "ddim",
-                                "--sampling-steps", "3", "--out", out.string()};
+  std::vector<std::string> a = {"main",
+                                "--env",
+                                env,
+                                "--train",
+                                "diffusion",
+                                "--policy",
+                                "diffusion",
+                                "--recipe",
+                                "course",
+                                "--expert-episodes",
+                                "3",
+                                "--set",
+                                "epochs=1",
+                                "--set",
+                                "down_dims=16,32",
+                                "--set",
+                                "embed_dim=16",
+                                "--set",
+                                "eval_episodes=3",
+                                "--sampler",
+                                "ddim",
+                                "--sampling-steps",
+                                "3",
+                                "--out",
+                                out.string()};
   if (video) a.insert(a.end(), {"--video", "2"});
   return a;
 }
@@ -47,8 +68,8 @@ run_mimic::Result filmed_reacher_run() { return run_mimic::run(tiny_alias("reach
 std::string stream_facts(const fs::path& file) {
   auto kv = video_probe::probe(file.string());
   if (kv.empty()) return "(ffprobe failed)";
-  return kv["codec_name"] + "," + kv["width"] + "," + kv["height"] + "," + kv["pix_fmt"] + "," + kv["r_frame_rate"] + "," +
-         kv["nb_read_frames"];
+  return kv["codec_name"] + "," + kv["width"] + "," + kv["height"] + "," + kv["pix_fmt"] + "," + kv["r_frame_rate"] +
+         "," + kv["nb_read_frames"];
 }
 
 }  // namespace
@@ -91,7 +112,7 @@ TEST(DiffusionCli, VideoFilmsTheEpisodesTheTestLinesReport) {
         << r.err << "\nwanted: " << test_line;
     EXPECT_EQ(stream_facts(file), "h264,480,480,yuv420p,50/1,51") << file;
   }
-  EXPECT_EQ(r.out.find("video:"), std::string::npos);  // stdout keeps the handout's lines only
+  EXPECT_EQ(r.out.find("video:"), std::string::npos);                    // stdout keeps the handout's lines only
   EXPECT_EQ(r.out.find("Success rate:"), r.out.rfind("Success rate:"));  // the summary once
 }
 

@@ -38,7 +38,8 @@ inline Image load(const std::string& path) {
 
 // True when `c` is within `tol` per channel of (r, g, b) in 0..255.
 inline bool near(std::uint32_t c, int r, int g, int b, int tol = 12) {
-  const int cr = static_cast<int>((c >> 16) & 255), cg = static_cast<int>((c >> 8) & 255), cb = static_cast<int>(c & 255);
+  const int cr = static_cast<int>((c >> 16) & 255), cg = static_cast<int>((c >> 8) & 255),
+            cb = static_cast<int>(c & 255);
   return std::abs(cr - r) <= tol && std::abs(cg - g) <= tol && std::abs(cb - b) <= tol;
 }
 

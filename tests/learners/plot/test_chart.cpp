@@ -2,9 +2,9 @@
 
 #include "png_probe.h"
 
+#include <unistd.h>
 #include <filesystem>
 #include <string>
-#include <unistd.h>
 import mimic.core;
 import mimic.learners.plot;
 
@@ -16,9 +16,7 @@ namespace {
 constexpr int kBlue[3] = {31, 119, 180};
 constexpr int kOrange[3] = {255, 127, 14};
 
-std::string scratch(const std::string& name) {
-  return (png_probe::scratch_root() / name).string();
-}
+std::string scratch(const std::string& name) { return (png_probe::scratch_root() / name).string(); }
 
 plot::Figure flat_line(double y, int color = 0) {
   plot::Chart c;
@@ -84,9 +82,10 @@ TEST(Chart, CaptionAddsHeightAndWraps) {
   const auto a = scratch("nocap.png"), b = scratch("cap.png");
   plot::Figure f = flat_line(0.5);
   ASSERT_TRUE(plot::write_png(a, f));
-  f.caption = "Success rate against the number of expert episodes on reacher-v4; mean over five seeds with a 95 % "
-              "Student-t interval; each seed evaluated on 100 episodes with the course protocol, and this caption "
-              "is long enough to need a second line.";
+  f.caption =
+      "Success rate against the number of expert episodes on reacher-v4; mean over five seeds with a 95 % "
+      "Student-t interval; each seed evaluated on 100 episodes with the course protocol, and this caption "
+      "is long enough to need a second line.";
   ASSERT_TRUE(plot::write_png(b, f));
   const auto ia = png_probe::load(a), ib = png_probe::load(b);
   EXPECT_GT(ib.height, ia.height + 30);  // at least two caption lines

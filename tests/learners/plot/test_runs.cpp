@@ -2,10 +2,10 @@
 
 #include "png_probe.h"
 
+#include <unistd.h>
 #include <filesystem>
 #include <fstream>
 #include <string>
-#include <unistd.h>
 #include <vector>
 import mimic.core;
 import mimic.learners.plot;
@@ -34,7 +34,8 @@ fs::path fake_run(const std::string& name, double final_rate) {
   }
   csv += "-1,-1,nan," + std::to_string(final_rate) + ",-9\n";
   write(dir / "metrics.csv", csv);
-  write(dir / "config.json", R"({"env": "reacher-v4", "algo": "bc", "policy": "gaussian", "config": {"eval_every_episodes": 20}})");
+  write(dir / "config.json",
+        R"({"env": "reacher-v4", "algo": "bc", "policy": "gaussian", "config": {"eval_every_episodes": 20}})");
   write(dir / "eval.json", "{\"success_rate\": " + std::to_string(final_rate) +
                                ", \"wilson_low\": 0.35, \"wilson_high\": 0.54, \"avg_reward_success\": -14, "
                                "\"avg_reward_all\": -19, \"episodes\": 100, \"seed\": 0}");

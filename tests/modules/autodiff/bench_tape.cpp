@@ -57,7 +57,8 @@ void bm_gaussian_step(benchmark::State& state) {
     const Var h = tape.relu(tape.linear(tape.relu(tape.linear(x, w1, b1)), w2, b2));
     const Var mu = tape.linear(h, wm, bm);
     const Var log_std = tape.clamp(tape.linear(h, ws, bs), -20.f, 2.f);
-    const Var nll = tape.neg(tape.mean_all(tape.gaussian_log_prob(tape.input({act.data(), Shape{batch, 2}}), mu, log_std)));
+    const Var nll =
+        tape.neg(tape.mean_all(tape.gaussian_log_prob(tape.input({act.data(), Shape{batch, 2}}), mu, log_std)));
     tape.backward(nll);
     benchmark::DoNotOptimize(net.g.data());
   }

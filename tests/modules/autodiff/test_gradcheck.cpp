@@ -41,10 +41,18 @@ std::vector<double> draw(const Input& in, std::uint64_t seed) {
     s = s * 6364136223846793005ull + 1442695040888963407ull;
     const double u = double(s >> 11) / 9007199254740992.0;  // [0, 1)
     switch (in.domain) {
-      case Domain::any: x = 4 * u - 2; break;
-      case Domain::positive: x = 0.5 + 2 * u; break;
-      case Domain::off_kink: x = (u < 0.5 ? -1 : 1) * (0.05 + 2 * u); break;
-      case Domain::inside_clamp: x = (u < 0.5 ? -1 : 1) * (0.05 + 2 * u); break;  // bounds ±0.5 are avoided below
+      case Domain::any:
+        x = 4 * u - 2;
+        break;
+      case Domain::positive:
+        x = 0.5 + 2 * u;
+        break;
+      case Domain::off_kink:
+        x = (u < 0.5 ? -1 : 1) * (0.05 + 2 * u);
+        break;
+      case Domain::inside_clamp:
+        x = (u < 0.5 ? -1 : 1) * (0.05 + 2 * u);
+        break;  // bounds ±0.5 are avoided below
     }
     if (in.domain == Domain::inside_clamp && std::abs(std::abs(x) - 0.5) < 0.02) x += 0.05;
   }
@@ -60,7 +68,9 @@ const std::vector<GradCase>& cases() {
       {"sub_broadcast_left", {{Shape{4}}, {Shape{3, 4}}}, [](Tape& t, auto& v) { return t.sub(v[0], v[1]); }},
       {"mul", {{Shape{3, 4}}, {Shape{3, 4}}}, [](Tape& t, auto& v) { return t.mul(v[0], v[1]); }},
       {"mul_broadcast", {{Shape{2, 3, 4}}, {Shape{3, 4}}}, [](Tape& t, auto& v) { return t.mul(v[0], v[1]); }},
-      {"div_broadcast", {{Shape{3, 4}}, {Shape{4}, Domain::positive}}, [](Tape& t, auto& v) { return t.div(v[0], v[1]); }},
+      {"div_broadcast",
+       {{Shape{3, 4}}, {Shape{4}, Domain::positive}},
+       [](Tape& t, auto& v) { return t.div(v[0], v[1]); }},
       {"neg", {{Shape{5}}}, [](Tape& t, auto& v) { return t.neg(v[0]); }},
       {"exp", {{Shape{5}}}, [](Tape& t, auto& v) { return t.exp(v[0]); }},
       {"log", {{Shape{5}, Domain::positive}}, [](Tape& t, auto& v) { return t.log(v[0]); }},
@@ -74,18 +84,24 @@ const std::vector<GradCase>& cases() {
       {"add_scalar", {{Shape{4}}}, [](Tape& t, auto& v) { return t.add_scalar(v[0], 1.5); }},
       {"mul_scalar", {{Shape{4}}}, [](Tape& t, auto& v) { return t.mul_scalar(v[0], -2.5); }},
       {"matmul_nn", {{Shape{3, 4}}, {Shape{4, 5}}}, [](Tape& t, auto& v) { return t.matmul(v[0], v[1]); }},
-      {"matmul_nt", {{Shape{3, 4}}, {Shape{5, 4}}},
+      {"matmul_nt",
+       {{Shape{3, 4}}, {Shape{5, 4}}},
        [](Tape& t, auto& v) { return t.matmul(v[0], v[1], Trans::no, Trans::yes); }},
-      {"matmul_tn", {{Shape{4, 3}}, {Shape{4, 5}}},
+      {"matmul_tn",
+       {{Shape{4, 3}}, {Shape{4, 5}}},
        [](Tape& t, auto& v) { return t.matmul(v[0], v[1], Trans::yes, Trans::no); }},
-      {"matmul_tt", {{Shape{4, 3}}, {Shape{5, 4}}},
+      {"matmul_tt",
+       {{Shape{4, 3}}, {Shape{5, 4}}},
        [](Tape& t, auto& v) { return t.matmul(v[0], v[1], Trans::yes, Trans::yes); }},
       {"matmul_batched", {{Shape{2, 3, 4}}, {Shape{2, 4, 2}}}, [](Tape& t, auto& v) { return t.matmul(v[0], v[1]); }},
-      {"matmul_batched_shared_t", {{Shape{2, 3, 4}}, {Shape{5, 4}}},
+      {"matmul_batched_shared_t",
+       {{Shape{2, 3, 4}}, {Shape{5, 4}}},
        [](Tape& t, auto& v) { return t.matmul(v[0], v[1], Trans::no, Trans::yes); }},
-      {"linear", {{Shape{3, 4}}, {Shape{5, 4}}, {Shape{5}}},
+      {"linear",
+       {{Shape{3, 4}}, {Shape{5, 4}}, {Shape{5}}},
        [](Tape& t, auto& v) { return t.linear(v[0], v[1], v[2]); }},
-      {"linear_rank3_no_bias", {{Shape{2, 3, 4}}, {Shape{2, 4}}},
+      {"linear_rank3_no_bias",
+       {{Shape{2, 3, 4}}, {Shape{2, 4}}},
        [](Tape& t, auto& v) { return t.linear(v[0], v[1], Var{}); }},
       {"transpose", {{Shape{2, 3, 4}}}, [](Tape& t, auto& v) { return t.transpose(v[0]); }},
       {"reshape", {{Shape{2, 6}}}, [](Tape& t, auto& v) { return t.square(t.reshape(v[0], Shape{3, 4})); }},
@@ -93,27 +109,36 @@ const std::vector<GradCase>& cases() {
       {"broadcast_axis", {{Shape{3, 1, 4}}}, [](Tape& t, auto& v) { return t.broadcast(v[0], Shape{3, 2, 4}); }},
       {"sum_axis", {{Shape{3, 4, 2}}}, [](Tape& t, auto& v) { return t.sum(v[0], 1); }},
       {"mean_axis", {{Shape{3, 4}}}, [](Tape& t, auto& v) { return t.mean(v[0], 0); }},
-      {"concat", {{Shape{2, 1, 3}}, {Shape{2, 2, 3}}, {Shape{2, 3, 3}}},
+      {"concat",
+       {{Shape{2, 1, 3}}, {Shape{2, 2, 3}}, {Shape{2, 3, 3}}},
        [](Tape& t, auto& v) { return t.concat({v[0], v[1], v[2]}, 1); }},
       {"slice", {{Shape{3, 6}}}, [](Tape& t, auto& v) { return t.slice(v[0], 1, 2, 3); }},
       {"gather_rows", {{Shape{3, 2}}}, [](Tape& t, auto& v) { return t.gather_rows(v[0], kRows); }},
       {"gather_last", {{Shape{3, 4}}}, [](Tape& t, auto& v) { return t.gather_last(v[0], kCols); }},
       {"log_softmax", {{Shape{3, 4}}}, [](Tape& t, auto& v) { return t.log_softmax(v[0]); }},
-      {"conv1d_k5_p2", {{Shape{2, 3, 6}}, {Shape{4, 3, 5}}, {Shape{4}}},
+      {"conv1d_k5_p2",
+       {{Shape{2, 3, 6}}, {Shape{4, 3, 5}}, {Shape{4}}},
        [](Tape& t, auto& v) { return t.conv1d(v[0], v[1], v[2], 1, 2); }},
-      {"conv1d_downsample_no_bias", {{Shape{2, 2, 7}}, {Shape{3, 2, 3}}},
+      {"conv1d_downsample_no_bias",
+       {{Shape{2, 2, 7}}, {Shape{3, 2, 3}}},
        [](Tape& t, auto& v) { return t.conv1d(v[0], v[1], Var{}, 2, 1); }},
-      {"conv_transpose1d_upsample", {{Shape{2, 3, 3}}, {Shape{3, 2, 4}}, {Shape{2}}},
+      {"conv_transpose1d_upsample",
+       {{Shape{2, 3, 3}}, {Shape{3, 2, 4}}, {Shape{2}}},
        [](Tape& t, auto& v) { return t.conv_transpose1d(v[0], v[1], v[2], 2, 1); }},
-      {"group_norm", {{Shape{2, 4, 3}}, {Shape{4}}, {Shape{4}}},
+      {"group_norm",
+       {{Shape{2, 4, 3}}, {Shape{4}}, {Shape{4}}},
        [](Tape& t, auto& v) { return t.group_norm(v[0], 2, v[1], v[2]); }},
-      {"group_norm_rank2_no_affine", {{Shape{3, 6}}}, [](Tape& t, auto& v) { return t.group_norm(v[0], 3, Var{}, Var{}); }},
+      {"group_norm_rank2_no_affine",
+       {{Shape{3, 6}}},
+       [](Tape& t, auto& v) { return t.group_norm(v[0], 3, Var{}, Var{}); }},
       {"sum_all", {{Shape{2, 3}}}, [](Tape& t, auto& v) { return t.sum_all(v[0]); }},
       {"mean_all", {{Shape{2, 3}}}, [](Tape& t, auto& v) { return t.mean_all(v[0]); }},
       {"mse", {{Shape{3, 2}}, {Shape{3, 2}}}, [](Tape& t, auto& v) { return t.mse(v[0], v[1]); }},
-      {"gaussian_log_prob", {{Shape{3, 2}}, {Shape{3, 2}}, {Shape{3, 2}}},
+      {"gaussian_log_prob",
+       {{Shape{3, 2}}, {Shape{3, 2}}, {Shape{3, 2}}},
        [](Tape& t, auto& v) { return t.gaussian_log_prob(v[0], v[1], v[2]); }},
-      {"gaussian_log_prob_shared_log_std", {{Shape{3, 2}}, {Shape{3, 2}}, {Shape{2}}},
+      {"gaussian_log_prob_shared_log_std",
+       {{Shape{3, 2}}, {Shape{3, 2}}, {Shape{2}}},
        [](Tape& t, auto& v) { return t.gaussian_log_prob(v[0], v[1], v[2]); }},
       {"categorical_log_prob", {{Shape{3, 4}}}, [](Tape& t, auto& v) { return t.categorical_log_prob(v[0], kCols); }},
   };

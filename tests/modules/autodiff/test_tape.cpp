@@ -56,7 +56,10 @@ struct Model {
   std::vector<T> obs = values<T>(16 * 11, 10), act = values<T>(16 * 2, 11), seq = values<T>(16 * 2 * 8, 12);
   std::vector<std::int64_t> rows = {3, 1, 4, 1, 5, 9, 2, 6, 5, 3, 5, 8, 9, 7, 9, 3};
 
-  std::vector<T*> grads() { return {gw1.data(), gb1.data(), gw2.data(), gb2.data(), gwm.data(), gws.data(), gcw.data(), ggamma.data(), gbeta.data()}; }
+  std::vector<T*> grads() {
+    return {gw1.data(), gb1.data(), gw2.data(),    gb2.data(),  gwm.data(),
+            gws.data(), gcw.data(), ggamma.data(), gbeta.data()};
+  }
 
   Var step(ad::TapeOf<T>& t) {
     t.rewind();
@@ -110,8 +113,8 @@ TEST(Tape, FloatAndDoubleTapesAgree) {
   td.backward(ld);
   const auto gf = mf.grads();
   const auto gd = md.grads();
-  const std::size_t sizes[] = {mf.gw1.size(), mf.gb1.size(), mf.gw2.size(), mf.gb2.size(), mf.gwm.size(),
-                               mf.gws.size(), mf.gcw.size(), 4, 4};
+  const std::size_t sizes[] = {
+      mf.gw1.size(), mf.gb1.size(), mf.gw2.size(), mf.gb2.size(), mf.gwm.size(), mf.gws.size(), mf.gcw.size(), 4, 4};
   for (std::size_t p = 0; p < gf.size(); ++p) {
     double scale = 0;
     for (std::size_t i = 0; i < sizes[p]; ++i) scale = std::max(scale, std::abs(gd[p][i]));
@@ -158,7 +161,8 @@ TEST(TapeDeathTest, BinaryShapeMismatchNamesBothShapes) {
   ad::Tape t;
   const std::vector<float> a(6), b(6);
   const Var va = t.input({a.data(), Shape{2, 3}}), vb = t.input({b.data(), Shape{3, 2}});
-  EXPECT_DEATH(t.add(va, vb), "Tape::binary: operands do not broadcast over leading dims \\(a, b\\) \\(2, 3\\) vs \\(3, 2\\)");
+  EXPECT_DEATH(t.add(va, vb),
+               "Tape::binary: operands do not broadcast over leading dims \\(a, b\\) \\(2, 3\\) vs \\(3, 2\\)");
 }
 
 TEST(TapeDeathTest, BackwardNeedsAScalar) {

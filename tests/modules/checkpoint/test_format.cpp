@@ -121,11 +121,13 @@ TEST(CheckpointArchitecture, ShapeDtypeMissingAndExtraAreNamed) {
   ASSERT_FALSE(r);
   EXPECT_NE(r.error().message.find("'trunk.0.weight' has shape [6, 11], expected [64, 11]"), std::string::npos);
   e.parameters = {{"trunk.0.bias", DType::f64, {6}}, {"trunk.0.weight", DType::f32, {6, 11}}};
-  EXPECT_NE(mimic::checkpoint::expect_architecture(c, e).error().message.find("is f32, expected f64"), std::string::npos);
+  EXPECT_NE(mimic::checkpoint::expect_architecture(c, e).error().message.find("is f32, expected f64"),
+            std::string::npos);
   e.parameters = {{"trunk.0.weight", DType::f32, {6, 11}}};
   EXPECT_NE(mimic::checkpoint::expect_architecture(c, e).error().message.find("unexpected parameter 'trunk.0.bias'"),
             std::string::npos);
-  e.parameters = {{"trunk.0.bias", DType::f32, {6}}, {"trunk.0.weight", DType::f32, {6, 11}}, {"head.w", DType::f32, {2}}};
+  e.parameters = {
+      {"trunk.0.bias", DType::f32, {6}}, {"trunk.0.weight", DType::f32, {6, 11}}, {"head.w", DType::f32, {2}}};
   EXPECT_NE(mimic::checkpoint::expect_architecture(c, e).error().message.find("missing parameter 'head.w'"),
             std::string::npos);
 }

@@ -19,8 +19,8 @@ std::vector<NamedTensor> sample_tensors() {
   const std::vector<std::uint8_t> flags = {0, 1, 1};
   const std::vector<double> scalar = {-2.5};
   return {NamedTensor::from_f32("trunk.0.weight", {2, 3}, w), NamedTensor::from_f64("observations", {2, 4, 3}, obs),
-          NamedTensor::from_i64("episode_ends", {2}, ends), NamedTensor::from_u8("flags", {3}, flags),
-          NamedTensor::from_f64("scalar", {}, scalar), NamedTensor::zeros("empty", DType::f32, {0, 5})};
+          NamedTensor::from_i64("episode_ends", {2}, ends),   NamedTensor::from_u8("flags", {3}, flags),
+          NamedTensor::from_f64("scalar", {}, scalar),        NamedTensor::zeros("empty", DType::f32, {0, 5})};
 }
 
 std::string course_npz() { return std::string(MIMIC_TESTDATA) + "/course/reacher_expert_data.npz"; }
@@ -58,17 +58,23 @@ TEST(Npy, HeaderIsWhatNumPyWrites) {
   EXPECT_EQ(s[10 + header_len - 1], '\n');
   EXPECT_EQ(b.size(), 10 + header_len + 24);
   const auto one = mimic::checkpoint::encode_npy(sample_tensors()[2]);
-  EXPECT_NE(std::string(reinterpret_cast<const char*>(one.data()), one.size()).find("'shape': (2,), }"), std::string::npos);
+  EXPECT_NE(std::string(reinterpret_cast<const char*>(one.data()), one.size()).find("'shape': (2,), }"),
+            std::string::npos);
 }
 
 TEST(Npy, DecodeRejectsWhatItCannotRepresent) {
-  struct Case { std::string header; std::size_t bytes; std::string why; };
+  struct Case {
+    std::string header;
+    std::size_t bytes;
+    std::string why;
+  };
   const std::vector<Case> cases = {
       {"{'descr': '<f8', 'fortran_order': True, 'shape': (2, 2), }", 32, "Fortran-order"},
       {"{'descr': '>f8', 'fortran_order': False, 'shape': (2,), }", 16, "dtype '>f8' is not supported"},
       {"{'descr': '<f8', 'fortran_order': False, 'shape': (3,), }", 16, "needs 24 bytes, the file holds 16"},
       {"{'descr': '<f8', 'fortran_order': False, 'shape': (2,), 'x': 1}", 16, "unknown key 'x'"},
-      {"{'descr': __import__('os').system('true'), 'fortran_order': False, 'shape': (1,), }", 8, "descr is not a string"},
+      {"{'descr': __import__('os').system('true'), 'fortran_order': False, 'shape': (1,), }", 8,
+       "descr is not a string"},
       {"{'descr': '<f8', 'fortran_order': False, 'shape': (99999999999, 99999999999, 99999999999), }", 8, "overflow"},
       {"{'descr': '<f8', 'fortran_order': False}", 8, "lacks"},
   };

@@ -18,7 +18,8 @@ Expected<int> parse_positive(int x) {
 }  // namespace
 
 TEST(Error, DescribeJoinsContextOutermostFirst) {
-  const Error e = make_error(ErrorCode::corrupt, "checksum mismatch").with_context("tensor 'w'").with_context("ckpt.bin");
+  const Error e =
+      make_error(ErrorCode::corrupt, "checksum mismatch").with_context("tensor 'w'").with_context("ckpt.bin");
   EXPECT_EQ(e.describe(), "ckpt.bin: tensor 'w': checksum mismatch");
   EXPECT_EQ(mimic::core::error_code_name(e.code), "corrupt");
 }

@@ -23,8 +23,10 @@ void write_maze2d(const std::string& path, bool with_timeouts = true, bool rewar
   }
   test_support::raw_write(f.id, "observations", {n, 4}, obs, H5T_IEEE_F32LE, 4);
   test_support::raw_write(f.id, "actions", {n, 2}, act, H5T_IEEE_F32LE, 4);
-  if (rewards_2d) test_support::raw_write(f.id, "rewards", {n, 1}, rew, H5T_IEEE_F32LE, 4);
-  else test_support::raw_write(f.id, "rewards", {n}, rew, H5T_IEEE_F32LE, 4);
+  if (rewards_2d)
+    test_support::raw_write(f.id, "rewards", {n, 1}, rew, H5T_IEEE_F32LE, 4);
+  else
+    test_support::raw_write(f.id, "rewards", {n}, rew, H5T_IEEE_F32LE, 4);
   std::vector<std::int8_t> flags(n, 0);
   flags[3] = flags[6] = 1;
   test_support::raw_write_bool(f.id, "terminals", {n}, std::vector<std::int8_t>(n, 0), 4);
@@ -53,8 +55,8 @@ TEST(D4rl, SplitsOnTimeoutsAndDropsTheTimeoutTransition) {
   EXPECT_EQ(d->meta.source, "d4rl");
   const auto& e1 = d->episodes[1];
   ASSERT_EQ(e1.observations.size(), 12u);
-  EXPECT_EQ(e1.observations[0], 4.0);   // record 4 starts episode 1
-  EXPECT_EQ(e1.observations[8], 6.0);   // its final observation is record 6
+  EXPECT_EQ(e1.observations[0], 4.0);  // record 4 starts episode 1
+  EXPECT_EQ(e1.observations[8], 6.0);  // its final observation is record 6
   EXPECT_EQ(e1.actions[0], static_cast<double>(0.4f));
   EXPECT_EQ(e1.rewards, (std::vector<double>{0.0, 0.0}));  // the reward at timeout record 6 is dropped
   EXPECT_EQ(e1.truncations, (std::vector<std::uint8_t>{0, 1}));
@@ -102,7 +104,8 @@ TEST(D4rl, BrokenFilesNameTheProblem) {
   auto r = mimic::data::read_d4rl(path);
   ASSERT_FALSE(r);
   EXPECT_EQ(r.error().code, ErrorCode::mismatch);
-  EXPECT_EQ(r.error().describe(), "dataset " + path + ": 'rewards' has 4 rows of 1, expected 5 rows, shape (N,) or (N, 1)");
+  EXPECT_EQ(r.error().describe(),
+            "dataset " + path + ": 'rewards' has 4 rows of 1, expected 5 rows, shape (N,) or (N, 1)");
   const std::string good = dir + "/good.hdf5";
   write_maze2d(good);
   const std::string cut = dir + "/cut.hdf5";

@@ -36,8 +36,10 @@ TEST(Dataset, TrainingPairsDropTheFinalObservation) {
   EXPECT_EQ(p.episode_ends, (std::vector<std::int64_t>{3, 7, 12}));
   // Row 3 is the first observation of episode 1, not episode 0's final row.
   for (int c = 0; c < 4; ++c) {
-    EXPECT_EQ(p.obs[static_cast<std::size_t>(3 * 4 + c)], static_cast<float>(d.episodes[1].observations[static_cast<std::size_t>(c)]));
-    EXPECT_EQ(p.obs[static_cast<std::size_t>(2 * 4 + c)], static_cast<float>(d.episodes[0].observations[static_cast<std::size_t>(2 * 4 + c)]));
+    EXPECT_EQ(p.obs[static_cast<std::size_t>(3 * 4 + c)],
+              static_cast<float>(d.episodes[1].observations[static_cast<std::size_t>(c)]));
+    EXPECT_EQ(p.obs[static_cast<std::size_t>(2 * 4 + c)],
+              static_cast<float>(d.episodes[0].observations[static_cast<std::size_t>(2 * 4 + c)]));
   }
   EXPECT_EQ(p.actions[7 * 2 + 1], static_cast<float>(d.episodes[2].actions[1]));
 }
@@ -57,7 +59,8 @@ TEST(Dataset, CheckDimsMessage) {
   auto r = mimic::data::check_dims(d, "demo.h5", 10, 2);
   ASSERT_FALSE(r);
   EXPECT_EQ(r.error().describe(), "dataset demo.h5: obs_dim 8 != env obs_dim 10");
-  EXPECT_EQ(mimic::data::check_dims(d, "demo.h5", 8, 3).error().describe(), "dataset demo.h5: act_dim 2 != env act_dim 3");
+  EXPECT_EQ(mimic::data::check_dims(d, "demo.h5", 8, 3).error().describe(),
+            "dataset demo.h5: act_dim 2 != env act_dim 3");
   EXPECT_TRUE(mimic::data::check_dims(d, "demo.h5", 8, 2));
 }
 

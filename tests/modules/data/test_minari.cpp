@@ -40,7 +40,8 @@ void write_minari04(const std::string& path, int episodes) {
   test_support::raw_attr_fixed_string(f.id, "dataset_id", "pointmaze-umaze-v1");
   test_support::raw_attr_fixed_string(f.id, "minari_version", "0.4.3");
   test_support::raw_attr_fixed_string(
-      f.id, "action_space", R"({"type": "Box", "dtype": "float32", "shape": [2], "low": [-1.0, -1.0], "high": [1.0, 1.0]})");
+      f.id, "action_space",
+      R"({"type": "Box", "dtype": "float32", "shape": [2], "low": [-1.0, -1.0], "high": [1.0, 1.0]})");
   test_support::raw_attr_fixed_string(f.id, "env_spec", R"({"id": "PointMaze_UMaze-v3", "max_episode_steps": 300})");
   for (int k = episodes - 1; k >= 0; --k) {
     const std::string name = "episode_" + std::to_string(k);
@@ -147,7 +148,8 @@ TEST(Minari, DictObservationsRoundTripAsGroups) {
   for (int c = 0; c < 4; ++c) EXPECT_EQ(got[static_cast<std::size_t>(6 + c)], src[static_cast<std::size_t>(8 + 4 + c)]);
   EXPECT_EQ(got[6 + 4], src[8]);
   only.obs_keys = {"velocity"};
-  EXPECT_NE(error_of(mimic::data::read_minari(path, only)).find("observation key 'velocity' not found"), std::string::npos);
+  EXPECT_NE(error_of(mimic::data::read_minari(path, only)).find("observation key 'velocity' not found"),
+            std::string::npos);
 }
 
 TEST(Minari, PerStepDatasetRoundTripsWithItsFlag) {
@@ -177,9 +179,9 @@ TEST(Minari, DirectoryHasMetadataJson) {
   EXPECT_EQ(j["data_format"], "hdf5");
   EXPECT_EQ(j["dataset_id"], "mimic/pointmaze-course/waypoint-v0");
   EXPECT_EQ(j["algorithm_name"], "waypoint");
-  for (const char* key : {"observation_space", "action_space", "env_spec", "eval_env_spec", "jpeg_encoding",
-                          "minari_version", "author", "author_email", "code_permalink", "description",
-                          "requirements", "dataset_size"})
+  for (const char* key :
+       {"observation_space", "action_space", "env_spec", "eval_env_spec", "jpeg_encoding", "minari_version", "author",
+        "author_email", "code_permalink", "description", "requirements", "dataset_size"})
     EXPECT_TRUE(j.contains(key)) << key;
   // Space values are JSON strings containing JSON, with Python's bare -Infinity tokens.
   ASSERT_TRUE(j["observation_space"].is_string());

@@ -71,18 +71,22 @@ TEST(MinariBroken, TruncatedCopies) {
 
 TEST(MinariBroken, WrongDtype) {
   Broken b;
-  const std::string line = b.edited("dtype.h5", [](hid_t g) {
-    H5Ldelete(g, "actions", H5P_DEFAULT);
-    test_support::raw_write(g, "actions", {4, 2}, std::vector<double>(8, 1.0), H5T_STD_I32LE);
-  }, ErrorCode::mismatch);
-  EXPECT_NE(line.find("episode_1: 'actions' has dtype integer of 4 bytes, expected float32 or float64"), std::string::npos)
+  const std::string line = b.edited(
+      "dtype.h5",
+      [](hid_t g) {
+        H5Ldelete(g, "actions", H5P_DEFAULT);
+        test_support::raw_write(g, "actions", {4, 2}, std::vector<double>(8, 1.0), H5T_STD_I32LE);
+      },
+      ErrorCode::mismatch);
+  EXPECT_NE(line.find("episode_1: 'actions' has dtype integer of 4 bytes, expected float32 or float64"),
+            std::string::npos)
       << line;
 }
 
 TEST(MinariBroken, MissingDataset) {
   Broken b;
-  const std::string line = b.edited("missing.h5", [](hid_t g) { H5Ldelete(g, "truncations", H5P_DEFAULT); },
-                                    ErrorCode::not_found);
+  const std::string line =
+      b.edited("missing.h5", [](hid_t g) { H5Ldelete(g, "truncations", H5P_DEFAULT); }, ErrorCode::not_found);
   EXPECT_NE(line.find("episode_1: missing dataset 'truncations'"), std::string::npos) << line;
 }
 
@@ -99,34 +103,49 @@ TEST(MinariBroken, MissingEpisodeGroup) {
 
 TEST(MinariBroken, MismatchedLengths) {
   Broken b;
-  std::string line = b.edited("len.h5", [](hid_t g) {
-    H5Ldelete(g, "actions", H5P_DEFAULT);
-    test_support::raw_write(g, "actions", {3, 2}, std::vector<double>(6, 0.5), H5T_IEEE_F32LE);
-  }, ErrorCode::mismatch);
+  std::string line = b.edited(
+      "len.h5",
+      [](hid_t g) {
+        H5Ldelete(g, "actions", H5P_DEFAULT);
+        test_support::raw_write(g, "actions", {3, 2}, std::vector<double>(6, 0.5), H5T_IEEE_F32LE);
+      },
+      ErrorCode::mismatch);
   EXPECT_NE(line.find("episode_1: 'actions' has 3 rows, 'rewards' has 4"), std::string::npos) << line;
-  line = b.edited("obs.h5", [](hid_t g) {
-    H5Ldelete(g, "observations", H5P_DEFAULT);
-    test_support::raw_write(g, "observations", {7, 4}, std::vector<double>(28, 0.5));
-  }, ErrorCode::mismatch);
+  line = b.edited(
+      "obs.h5",
+      [](hid_t g) {
+        H5Ldelete(g, "observations", H5P_DEFAULT);
+        test_support::raw_write(g, "observations", {7, 4}, std::vector<double>(28, 0.5));
+      },
+      ErrorCode::mismatch);
   EXPECT_NE(line.find("'observations' has 7 rows for 4 steps, expected 5"), std::string::npos) << line;
-  line = b.edited("steps.h5", [](hid_t g) {
-    H5Adelete(g, "total_steps");
-    test_support::raw_attr_int(g, "total_steps", 9);
-  }, ErrorCode::mismatch);
+  line = b.edited(
+      "steps.h5",
+      [](hid_t g) {
+        H5Adelete(g, "total_steps");
+        test_support::raw_attr_int(g, "total_steps", 9);
+      },
+      ErrorCode::mismatch);
   EXPECT_NE(line.find("attribute total_steps = 9 but the arrays hold 4 steps"), std::string::npos) << line;
-  line = b.edited("width.h5", [](hid_t g) {
-    H5Ldelete(g, "actions", H5P_DEFAULT);
-    test_support::raw_write(g, "actions", {4, 3}, std::vector<double>(12, 0.5), H5T_IEEE_F32LE);
-  }, ErrorCode::mismatch);
+  line = b.edited(
+      "width.h5",
+      [](hid_t g) {
+        H5Ldelete(g, "actions", H5P_DEFAULT);
+        test_support::raw_write(g, "actions", {4, 3}, std::vector<double>(12, 0.5), H5T_IEEE_F32LE);
+      },
+      ErrorCode::mismatch);
   EXPECT_NE(line.find("differ from episode_0's"), std::string::npos) << line;
 }
 
 TEST(MinariBroken, BoolOutOfRange) {
   Broken b;
-  const std::string line = b.edited("bool.h5", [](hid_t g) {
-    H5Ldelete(g, "terminations", H5P_DEFAULT);
-    test_support::raw_write(g, "terminations", {4}, {0, 0, 2, 0}, H5T_STD_I8LE);
-  }, ErrorCode::corrupt);
+  const std::string line = b.edited(
+      "bool.h5",
+      [](hid_t g) {
+        H5Ldelete(g, "terminations", H5P_DEFAULT);
+        test_support::raw_write(g, "terminations", {4}, {0, 0, 2, 0}, H5T_STD_I8LE);
+      },
+      ErrorCode::corrupt);
   EXPECT_NE(line.find("'terminations' holds 2, expected 0 or 1"), std::string::npos) << line;
 }
 
@@ -134,12 +153,15 @@ TEST(MinariBroken, DatasetClaimingMoreThanItStores) {
   // A dataset whose dataspace claims 10^9 rows but was never written: the reader refuses before
   // allocating 32 GB.
   Broken b;
-  const std::string line = b.edited("huge.h5", [](hid_t g) {
-    H5Ldelete(g, "rewards", H5P_DEFAULT);
-    const hsize_t dims[1] = {1000000000};
-    H5 space(H5Screate_simple(1, dims, nullptr));
-    H5 d(H5Dcreate2(g, "rewards", H5T_IEEE_F64LE, space.id, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT));
-  }, ErrorCode::corrupt);
+  const std::string line = b.edited(
+      "huge.h5",
+      [](hid_t g) {
+        H5Ldelete(g, "rewards", H5P_DEFAULT);
+        const hsize_t dims[1] = {1000000000};
+        H5 space(H5Screate_simple(1, dims, nullptr));
+        H5 d(H5Dcreate2(g, "rewards", H5T_IEEE_F64LE, space.id, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT));
+      },
+      ErrorCode::corrupt);
   EXPECT_NE(line.find("'rewards' declares shape (1000000000,)"), std::string::npos) << line;
 }
 

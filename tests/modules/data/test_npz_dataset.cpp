@@ -49,11 +49,10 @@ TEST(NpzDataset, CourseReacherDataLoadsPerStep) {
 TEST(NpzDataset, FlatWithEpisodeEndsOrDones) {
   const std::string dir = test_support::scratch_dir();
   const std::vector<std::int64_t> ends = {3, 7, 10};
-  ASSERT_TRUE(write(dir + "/ends.npz", {
-      NamedTensor::from_f64("observations", {10, 3}, ramp(30)),
-      NamedTensor::from_f64("actions", {10, 1}, ramp(10, 0.5)),
-      NamedTensor::from_f64("rewards", {10}, ramp(10)),
-      NamedTensor::from_i64("episode_ends", {3}, ends)}));
+  ASSERT_TRUE(write(dir + "/ends.npz", {NamedTensor::from_f64("observations", {10, 3}, ramp(30)),
+                                        NamedTensor::from_f64("actions", {10, 1}, ramp(10, 0.5)),
+                                        NamedTensor::from_f64("rewards", {10}, ramp(10)),
+                                        NamedTensor::from_i64("episode_ends", {3}, ends)}));
   auto d = mimic::data::read_npz_dataset(dir + "/ends.npz");
   ASSERT_TRUE(d) << d.error().describe();
   ASSERT_EQ(d->episodes.size(), 3u);
@@ -63,10 +62,9 @@ TEST(NpzDataset, FlatWithEpisodeEndsOrDones) {
   EXPECT_EQ(d->meta.action_dtype, mimic::data::Scalar::f64);
   std::vector<std::uint8_t> dones(10, 0);
   dones[4] = dones[9] = 1;
-  ASSERT_TRUE(write(dir + "/dones.npz", {
-      NamedTensor::from_f32("observations", {10, 3}, std::vector<float>(30, 1.f)),
-      NamedTensor::from_f32("actions", {10, 2}, std::vector<float>(20, 0.f)),
-      NamedTensor::from_u8("dones", {10}, dones)}));
+  ASSERT_TRUE(write(dir + "/dones.npz", {NamedTensor::from_f32("observations", {10, 3}, std::vector<float>(30, 1.f)),
+                                         NamedTensor::from_f32("actions", {10, 2}, std::vector<float>(20, 0.f)),
+                                         NamedTensor::from_u8("dones", {10}, dones)}));
   auto e = mimic::data::read_npz_dataset(dir + "/dones.npz");
   ASSERT_TRUE(e) << e.error().describe();
   ASSERT_EQ(e->episodes.size(), 2u);
@@ -76,10 +74,9 @@ TEST(NpzDataset, FlatWithEpisodeEndsOrDones) {
 
 TEST(NpzDataset, NextObservationsSupplyTheFinalRow) {
   const std::string path = test_support::scratch_dir() + "/next.npz";
-  ASSERT_TRUE(write(path, {
-      NamedTensor::from_f64("observations", {2, 3, 2}, ramp(12)),
-      NamedTensor::from_f64("next_observations", {2, 3, 2}, ramp(12, -1)),
-      NamedTensor::from_f32("actions", {2, 3}, std::vector<float>(6, 0.25f))}));
+  ASSERT_TRUE(write(path, {NamedTensor::from_f64("observations", {2, 3, 2}, ramp(12)),
+                           NamedTensor::from_f64("next_observations", {2, 3, 2}, ramp(12, -1)),
+                           NamedTensor::from_f32("actions", {2, 3}, std::vector<float>(6, 0.25f))}));
   auto d = mimic::data::read_npz_dataset(path);
   ASSERT_TRUE(d) << d.error().describe();
   EXPECT_TRUE(d->final_observation);
@@ -93,9 +90,8 @@ TEST(NpzDataset, NextObservationsSupplyTheFinalRow) {
 
 TEST(NpzDataset, ThreeDWithFinalObservations) {
   const std::string path = test_support::scratch_dir() + "/final.npz";
-  ASSERT_TRUE(write(path, {
-      NamedTensor::from_f64("observations", {2, 4, 2}, ramp(16)),
-      NamedTensor::from_f32("actions", {2, 3, 1}, std::vector<float>(6, 0.5f))}));
+  ASSERT_TRUE(write(path, {NamedTensor::from_f64("observations", {2, 4, 2}, ramp(16)),
+                           NamedTensor::from_f32("actions", {2, 3, 1}, std::vector<float>(6, 0.5f))}));
   auto d = mimic::data::read_npz_dataset(path);
   ASSERT_TRUE(d) << d.error().describe();
   EXPECT_TRUE(d->final_observation);
@@ -105,22 +101,35 @@ TEST(NpzDataset, ThreeDWithFinalObservations) {
 
 TEST(NpzDataset, MalformedArraysAreNamed) {
   const std::string dir = test_support::scratch_dir();
-  struct Case { std::string name; std::vector<NamedTensor> arrays; std::string why; };
+  struct Case {
+    std::string name;
+    std::vector<NamedTensor> arrays;
+    std::string why;
+  };
   const std::vector<std::int64_t> bad_ends = {3, 2};
   const std::vector<Case> cases = {
       {"noact", {NamedTensor::from_f64("observations", {4, 2}, ramp(8))}, "missing array 'actions'"},
-      {"intobs", {NamedTensor::from_i64("observations", {2, 1}, std::vector<std::int64_t>{1, 2}),
-                  NamedTensor::from_f32("actions", {2, 1}, std::vector<float>{0, 0})},
+      {"intobs",
+       {NamedTensor::from_i64("observations", {2, 1}, std::vector<std::int64_t>{1, 2}),
+        NamedTensor::from_f32("actions", {2, 1}, std::vector<float>{0, 0})},
        "'observations' is i64, expected float32 or float64"},
-      {"rows", {NamedTensor::from_f64("observations", {4, 2}, ramp(8)), NamedTensor::from_f32("actions", {3, 1}, std::vector<float>(3, 0))},
+      {"rows",
+       {NamedTensor::from_f64("observations", {4, 2}, ramp(8)),
+        NamedTensor::from_f32("actions", {3, 1}, std::vector<float>(3, 0))},
        "'actions' has shape [3, 1], observations [4, 2]"},
-      {"t", {NamedTensor::from_f64("observations", {2, 6, 1}, ramp(12)), NamedTensor::from_f32("actions", {2, 3, 1}, std::vector<float>(6, 0))},
+      {"t",
+       {NamedTensor::from_f64("observations", {2, 6, 1}, ramp(12)),
+        NamedTensor::from_f32("actions", {2, 3, 1}, std::vector<float>(6, 0))},
        "'observations' has 6 rows per episode, 'actions' 3"},
-      {"ends", {NamedTensor::from_f64("observations", {4, 2}, ramp(8)), NamedTensor::from_f32("actions", {4, 1}, std::vector<float>(4, 0)),
-                NamedTensor::from_i64("episode_ends", {2}, bad_ends)},
+      {"ends",
+       {NamedTensor::from_f64("observations", {4, 2}, ramp(8)),
+        NamedTensor::from_f32("actions", {4, 1}, std::vector<float>(4, 0)),
+        NamedTensor::from_i64("episode_ends", {2}, bad_ends)},
        "'episode_ends' is not increasing"},
-      {"rew", {NamedTensor::from_f64("observations", {4, 2}, ramp(8)), NamedTensor::from_f32("actions", {4, 1}, std::vector<float>(4, 0)),
-               NamedTensor::from_f64("rewards", {5}, ramp(5))},
+      {"rew",
+       {NamedTensor::from_f64("observations", {4, 2}, ramp(8)),
+        NamedTensor::from_f32("actions", {4, 1}, std::vector<float>(4, 0)),
+        NamedTensor::from_f64("rewards", {5}, ramp(5))},
        "'rewards' has shape [5], expected 4 values"},
   };
   for (const auto& c : cases) {

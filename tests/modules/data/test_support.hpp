@@ -104,14 +104,29 @@ struct H5 {
   ~H5() {
     if (id < 0) return;
     switch (H5Iget_type(id)) {
-      case H5I_FILE: H5Fclose(id); break;
-      case H5I_GROUP: H5Gclose(id); break;
-      case H5I_DATASET: H5Dclose(id); break;
-      case H5I_DATASPACE: H5Sclose(id); break;
-      case H5I_DATATYPE: H5Tclose(id); break;
-      case H5I_GENPROP_LST: H5Pclose(id); break;
-      case H5I_ATTR: H5Aclose(id); break;
-      default: break;
+      case H5I_FILE:
+        H5Fclose(id);
+        break;
+      case H5I_GROUP:
+        H5Gclose(id);
+        break;
+      case H5I_DATASET:
+        H5Dclose(id);
+        break;
+      case H5I_DATASPACE:
+        H5Sclose(id);
+        break;
+      case H5I_DATATYPE:
+        H5Tclose(id);
+        break;
+      case H5I_GENPROP_LST:
+        H5Pclose(id);
+        break;
+      case H5I_ATTR:
+        H5Aclose(id);
+        break;
+      default:
+        break;
     }
   }
   H5(const H5&) = delete;

@@ -26,9 +26,9 @@ double ref_nll(const std::vector<double>& out, const std::vector<double>& a, int
 
 TEST(Gaussian, LogProbAndEntropyMatchClosedForm) {
   const int B = 3, A = 2;
-  const std::vector<float> out = {0.1f, -0.2f, 0.0f, -1.0f,   // row 0: μ, logσ
-                                  1.0f, 2.0f, 3.0f, -7.0f,    // row 1: logσ clamped to 2 and −5
-                                  -0.5f, 0.5f, 0.3f, 0.4f};
+  const std::vector<float> out = {0.1f,  -0.2f, 0.0f, -1.0f,  // row 0: μ, logσ
+                                  1.0f,  2.0f,  3.0f, -7.0f,  // row 1: logσ clamped to 2 and −5
+                                  -0.5f, 0.5f,  0.3f, 0.4f};
   const std::vector<float> act = {0.3f, 0.1f, -1.0f, 2.5f, 0.0f, 0.0f};
   const auto g = mimic::dist::split_mean_log_std(out, B, A);
   std::vector<float> lp(B), ent(B);
@@ -50,8 +50,9 @@ TEST(Gaussian, LogProbAndEntropyMatchClosedForm) {
   GaussianConfig raw{.clamp_log_std = false, .std_eps = 0.0f};
   mimic::dist::gaussian_log_prob(lp, g, act, raw);
   const double d = act[3] - out[5], s = std::exp(-7.0);
-  const double want1 = -std::pow(act[2] - out[4], 2) / (2 * std::exp(6.0)) - 3.0 - 0.5 * std::log(2 * std::numbers::pi) -
-                       d * d / (2 * s * s) + 7.0 - 0.5 * std::log(2 * std::numbers::pi);
+  const double want1 = -std::pow(act[2] - out[4], 2) / (2 * std::exp(6.0)) - 3.0 -
+                       0.5 * std::log(2 * std::numbers::pi) - d * d / (2 * s * s) + 7.0 -
+                       0.5 * std::log(2 * std::numbers::pi);
   EXPECT_NEAR(lp[1], want1, 1e-5 * std::abs(want1));
 }
 
@@ -93,7 +94,7 @@ TEST(Gaussian, FusedNllGradientMatchesFiniteDifferences) {
   for (const GaussianConfig& cfg : {GaussianConfig{}, GaussianConfig{.clamp_log_std = false, .std_eps = 0.0f}}) {
     std::vector<float> out(B * 2 * A), act(B * A), d(B * 2 * A);
     for (auto& x : out) x = float(rng.uniform(-1.5, 1.5));
-    out[A] = -6.0f;     // below the clamp: zero gradient under clamping
+    out[A] = -6.0f;             // below the clamp: zero gradient under clamping
     out[2 * A + A + 1] = 2.5f;  // above it
     for (auto& x : act) x = float(rng.uniform(-2, 2));
     const float loss = mimic::dist::gaussian_nll_forward_backward(d, out, act, B, A, cfg);
@@ -121,7 +122,8 @@ TEST(GaussianDeath, ShapeMismatchNamesBothShapes) {
   std::vector<float> out(12), act(5), d(12);
   EXPECT_DEATH(mimic::dist::gaussian_nll_forward_backward(d, out, act, 3, 2, {}),
                "gaussian_nll_forward_backward: actions has 5 floats, expected \\(3 x 2\\)");
-  EXPECT_DEATH(mimic::dist::split_mean_log_std(out, 2, 2), "split_mean_log_std: out has 12 floats, expected \\(2 x 4\\)");
+  EXPECT_DEATH(mimic::dist::split_mean_log_std(out, 2, 2),
+               "split_mean_log_std: out has 12 floats, expected \\(2 x 4\\)");
 }
 
 }  // namespace

@@ -3,8 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <utility>
 #include <tuple>
+#include <utility>
 #include <vector>
 #include "test_support.hpp"
 import mimic.core;
@@ -19,18 +19,25 @@ using mimic::nn::ParamSet;
 
 double act_d(Activation a, double x) {
   switch (a) {
-    case Activation::none: return x;
-    case Activation::relu: return x > 0 ? x : 0;
-    case Activation::tanh: return std::tanh(x);
-    case Activation::mish: return x * std::tanh(std::log1p(std::exp(x)));
+    case Activation::none:
+      return x;
+    case Activation::relu:
+      return x > 0 ? x : 0;
+    case Activation::tanh:
+      return std::tanh(x);
+    case Activation::mish:
+      return x * std::tanh(std::log1p(std::exp(x)));
   }
   return x;
 }
 double dact_d(Activation a, double x) {
   switch (a) {
-    case Activation::none: return 1;
-    case Activation::relu: return x > 0 ? 1 : 0;
-    case Activation::tanh: return 1 - std::tanh(x) * std::tanh(x);
+    case Activation::none:
+      return 1;
+    case Activation::relu:
+      return x > 0 ? 1 : 0;
+    case Activation::tanh:
+      return 1 - std::tanh(x) * std::tanh(x);
     case Activation::mish: {
       const double sp = std::log1p(std::exp(x)), t = std::tanh(sp), s = 1 / (1 + std::exp(-x));
       return t + x * (1 - t * t) * s;
@@ -101,8 +108,8 @@ using test_support::rel_err;
 class MlpAgainstReference : public ::testing::TestWithParam<std::tuple<int, int, int, int, Activation, Activation>> {};
 
 TEST_P(MlpAgainstReference, ForwardBackwardAndInferMatchDouble) {
-  const auto [in, hidden, out, depth] = std::tuple{std::get<0>(GetParam()), std::get<1>(GetParam()),
-                                                   std::get<2>(GetParam()), std::get<3>(GetParam())};
+  const auto [in, hidden, out, depth] =
+      std::tuple{std::get<0>(GetParam()), std::get<1>(GetParam()), std::get<2>(GetParam()), std::get<3>(GetParam())};
   const Activation act = std::get<4>(GetParam()), out_act = std::get<5>(GetParam());
   ParamSet ps;
   const Mlp m = mimic::nn::add_mlp(ps, "trunk", {in, hidden, out, depth, act, out_act});
@@ -132,14 +139,13 @@ TEST_P(MlpAgainstReference, ForwardBackwardAndInferMatchDouble) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(
-    Shapes, MlpAgainstReference,
-    ::testing::Values(std::tuple{11, 256, 2, 2, Activation::relu, Activation::none},
-                      std::tuple{11, 128, 4, 2, Activation::relu, Activation::none},
-                      std::tuple{4, 64, 1, 2, Activation::tanh, Activation::none},
-                      std::tuple{5, 33, 10, 3, Activation::mish, Activation::tanh},
-                      std::tuple{35, 256, 4, 2, Activation::relu, Activation::tanh},
-                      std::tuple{7, 0, 3, 0, Activation::relu, Activation::none}));
+INSTANTIATE_TEST_SUITE_P(Shapes, MlpAgainstReference,
+                         ::testing::Values(std::tuple{11, 256, 2, 2, Activation::relu, Activation::none},
+                                           std::tuple{11, 128, 4, 2, Activation::relu, Activation::none},
+                                           std::tuple{4, 64, 1, 2, Activation::tanh, Activation::none},
+                                           std::tuple{5, 33, 10, 3, Activation::mish, Activation::tanh},
+                                           std::tuple{35, 256, 4, 2, Activation::relu, Activation::tanh},
+                                           std::tuple{7, 0, 3, 0, Activation::relu, Activation::none}));
 
 TEST(Mlp, NonFiniteOutputIsFlagged) {
   ParamSet ps;
@@ -198,8 +204,8 @@ TEST(Kernels, LinearForwardFastPathMatchesGeneric) {
   mimic::core::Rng rng(7);
   for (int B : {1, 15, 16, 33, 64}) {
     const int in = 37, out = 48;
-    std::vector<float> x(size_t(B) * in), w(size_t(out) * in), bias(out), wt(size_t(mimic::nn::transpose_ld(out)) * in), y0(size_t(B) * out),
-        y1(size_t(B) * out);
+    std::vector<float> x(size_t(B) * in), w(size_t(out) * in), bias(out), wt(size_t(mimic::nn::transpose_ld(out)) * in),
+        y0(size_t(B) * out), y1(size_t(B) * out);
     for (auto* v : {&x, &w, &bias})
       for (auto& e : *v) e = float(rng.uniform(-1, 1));
     mimic::nn::linear_forward(y0.data(), x.data(), w.data(), bias.data(), B, in, out);

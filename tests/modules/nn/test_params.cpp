@@ -128,8 +128,8 @@ TEST(Mlp, NamesAndParameterCountsMatchTheReferenceTable) {
   const auto m = mimic::nn::add_mlp(ps, "trunk", {.in = 11, .hidden = 128, .out = 4, .depth = 2});
   EXPECT_EQ(ps.num_elements(), 18564u);
   ASSERT_EQ(m.layers.size(), 3u);
-  const char* names[] = {"trunk.0.weight", "trunk.0.bias", "trunk.2.weight", "trunk.2.bias", "trunk.4.weight",
-                         "trunk.4.bias"};
+  const char* names[] = {"trunk.0.weight", "trunk.0.bias",   "trunk.2.weight",
+                         "trunk.2.bias",   "trunk.4.weight", "trunk.4.bias"};
   for (int i = 0; i < 6; ++i) EXPECT_EQ(ps.infos()[i].name, names[i]);
   EXPECT_EQ(ps.info(m.layers[2].weight).shape, (std::vector<int>{4, 128}));
   // 571 DAgger mlp(11, 1000, 2, 3): 2,016,002; depth 0 is one Linear.

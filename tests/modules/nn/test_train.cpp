@@ -1,6 +1,7 @@
 // Determinism (two processes, bitwise) and allocation-free steady state of the training paths.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
 #include <atomic>
 #include <cmath>
 #include <cstdint>
@@ -9,7 +10,6 @@
 #include <new>
 #include <span>
 #include <string>
-#include <unistd.h>
 #include <vector>
 import mimic.core;
 import mimic.tensor;

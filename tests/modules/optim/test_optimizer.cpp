@@ -21,8 +21,10 @@ struct AdamRef {
     ++t;
     for (size_t i = 0; i < p.size(); ++i) {
       double g = grad[i];
-      if (decoupled) p[i] *= 1 - lr_t * wd;
-      else g += wd * p[i];
+      if (decoupled)
+        p[i] *= 1 - lr_t * wd;
+      else
+        g += wd * p[i];
       m[i] = b1 * m[i] + (1 - b1) * g;
       v[i] = b2 * v[i] + (1 - b2) * g * g;
       const double mhat = m[i] / (1 - std::pow(b1, t)), vhat = v[i] / (1 - std::pow(b2, t));
@@ -43,7 +45,7 @@ void replay(const mimic::optim::OptimizerConfig& cfg, bool decoupled) {
   Optimizer opt(n, cfg);
   for (int step = 0; step < 25; ++step) {
     for (auto& x : g) x = float(rng.uniform(-2, 2));
-    if (step == 3) g[5] = 0;  // zero gradient: moments decay, p still moves
+    if (step == 3) g[5] = 0;                                          // zero gradient: moments decay, p still moves
     const double lr_t = step == 7 ? 0.0 : cfg.lr * (1 + 0.1 * step);  // a scheduled lr, once 0
     opt.step(p, g, lr_t);
     ref.step(std::vector<double>(g.begin(), g.end()), lr_t);
@@ -120,8 +122,7 @@ TEST(Optimizer, StateRoundTripResumesExactly) {
   // Export the state into plain buffers, restore into a fresh optimiser, continue both.
   Optimizer b(20, mimic::optim::adamw(1e-3));
   auto sa = a.state(), sb = b.state();
-  for (size_t k = 0; k < sa.size(); ++k)
-    std::copy(sa[k].values.begin(), sa[k].values.end(), sb[k].values.begin());
+  for (size_t k = 0; k < sa.size(); ++k) std::copy(sa[k].values.begin(), sa[k].values.end(), sb[k].values.begin());
   b.set_step_count(a.step_count());
   std::vector<float> q = p;
   for (auto& x : g) x = float(rng.normal());

@@ -180,7 +180,7 @@ TEST(DiffusionActor, InactiveRowsKeepTheirStateAndStreams) {
   EXPECT_EQ(act[3], 0.0);
   EXPECT_TRUE(same(r[1].state(), r1));
   EXPECT_FALSE(same(r[0].state(), core::Rng(13).split(0).state()));  // active rows drew noise
-  EXPECT_EQ(actor.diffusion().queue().size(1), 0);           // nothing queued for row 1
+  EXPECT_EQ(actor.diffusion().queue().size(1), 0);                   // nothing queued for row 1
 }
 
 TEST(DiffusionActor, IsNeverMadeByMakePolicy) {

@@ -306,13 +306,15 @@ TEST(Unet, GradientsMatchCentralDifferencesInFloat64) {
 }
 
 TEST(Unet, InferencePassMatchesTheTrainingGraph) {
-  for (const auto& cfg : {config(2, 22, 64, {64, 128, 256}), config(3, 5, 16, {8, 16}, 4, 3), config(2, 6, 8, {8, 8, 16}, 2, 5)}) {
+  for (const auto& cfg :
+       {config(2, 22, 64, {64, 128, 256}), config(3, 5, 16, {8, 16}, 4, 3), config(2, 6, 8, {8, 8, 16}, 2, 5)}) {
     ConditionalUnet1D net(cfg);
     core::Rng rng(21);
     net.init(rng);
     for (int B : {1, 5}) {
       const int H = 16;
-      std::vector<float> x(static_cast<std::size_t>(B) * H * cfg.input_dim), g(static_cast<std::size_t>(B) * cfg.global_cond_dim);
+      std::vector<float> x(static_cast<std::size_t>(B) * H * cfg.input_dim),
+          g(static_cast<std::size_t>(B) * cfg.global_cond_dim);
       rng.fill_normal(x);
       rng.fill_normal(g);
       std::vector<std::int32_t> t;

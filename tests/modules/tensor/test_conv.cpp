@@ -18,7 +18,7 @@ struct ConvCase {
 };
 
 // The U-Net's blocks (k 5 pad 2, k 1, downsample k 3 s 2 p 1, upsample k 4 s 2 p 1) and ragged ones.
-const ConvCase kCases[] = {{2, 3, 4, 12, 5, 1, 2}, {3, 5, 2, 7, 1, 1, 0},  {2, 4, 4, 16, 3, 2, 1},
+const ConvCase kCases[] = {{2, 3, 4, 12, 5, 1, 2}, {3, 5, 2, 7, 1, 1, 0},   {2, 4, 4, 16, 3, 2, 1},
                            {2, 3, 6, 8, 4, 2, 1},  {1, 40, 37, 9, 5, 1, 2}, {2, 2, 3, 5, 3, 3, 0},
                            {1, 2, 2, 3, 5, 1, 3},  {2, 33, 70, 6, 3, 1, 1}};
 
@@ -34,7 +34,8 @@ std::vector<T> conv_direct(const ConvCase& c, const std::vector<T>& x, const std
         for (int i = 0; i < c.in_ch; ++i)
           for (int k = 0; k < c.kernel; ++k) {
             const std::int64_t u = t * c.stride + k - c.padding;
-            if (u >= 0 && u < c.length) s += double(w[(o * c.in_ch + i) * c.kernel + k]) * x[(b * c.in_ch + i) * c.length + u];
+            if (u >= 0 && u < c.length)
+              s += double(w[(o * c.in_ch + i) * c.kernel + k]) * x[(b * c.in_ch + i) * c.length + u];
           }
         y[(b * c.out_ch + o) * lout + t] = T(s);
       }
@@ -64,7 +65,8 @@ std::vector<T> conv_transpose_direct(const ConvCase& c, const std::vector<T>& x,
           for (int k = 0; k < c.kernel; ++k) {
             const std::int64_t u = std::int64_t(t) * c.stride + k - c.padding;
             if (u >= 0 && u < lout)
-              y[(b * c.out_ch + o) * lout + u] += double(x[(b * c.in_ch + i) * c.length + t]) * w[(i * c.out_ch + o) * c.kernel + k];
+              y[(b * c.out_ch + o) * lout + u] +=
+                  double(x[(b * c.in_ch + i) * c.length + t]) * w[(i * c.out_ch + o) * c.kernel + k];
           }
   return std::vector<T>(y.begin(), y.end());
 }
@@ -83,8 +85,8 @@ TEST(Conv1d, ForwardMatchesDirectFormulaInFloatAndDouble) {
     const auto x = random_values<float>(sx.numel(), 1), w = random_values<float>(sw.numel(), 2),
                bias = random_values<float>(c.out_ch, 3);
     std::vector<float> y(sy.numel());
-    mt::conv1d_forward<float>({y.data(), sy}, {x.data(), sx}, {w.data(), sw}, {bias.data(), Shape{c.out_ch}},
-                              c.stride, c.padding);
+    mt::conv1d_forward<float>({y.data(), sy}, {x.data(), sx}, {w.data(), sw}, {bias.data(), Shape{c.out_ch}}, c.stride,
+                              c.padding);
     const auto ref = conv_direct(c, x, w, bias, lout);
     for (std::size_t i = 0; i < y.size(); ++i) ASSERT_NEAR(y[i], ref[i], 1e-4) << i;
     const std::vector<double> xd(x.begin(), x.end()), wd(w.begin(), w.end()), bd(c.out_ch, 0.0);
@@ -132,8 +134,8 @@ TEST(ConvTranspose1d, ForwardMatchesDirectFormula) {
     const auto x = random_values<double>(sx.numel(), 8), w = random_values<double>(sw.numel(), 9),
                bias = random_values<double>(c.out_ch, 10);
     std::vector<double> y(sy.numel(), std::nan(""));
-    mt::conv_transpose1d_forward<double>({y.data(), sy}, {x.data(), sx}, {w.data(), sw},
-                                         {bias.data(), Shape{c.out_ch}}, c.stride, c.padding);
+    mt::conv_transpose1d_forward<double>({y.data(), sy}, {x.data(), sx}, {w.data(), sw}, {bias.data(), Shape{c.out_ch}},
+                                         c.stride, c.padding);
     const auto ref = conv_transpose_direct(c, x, w, bias, lout);
     for (std::size_t i = 0; i < y.size(); ++i) ASSERT_NEAR(y[i], ref[i], 1e-12) << i;
   }

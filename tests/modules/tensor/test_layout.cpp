@@ -26,8 +26,8 @@ TEST(Matmul, AllTransposesMatchNaive) {
       for (int i = 0; i < m; ++i)
         for (int j = 0; j < n; ++j)
           for (int p = 0; p < k; ++p)
-            ref[i * n + j] += (ta == Trans::no ? a[i * k + p] : a[p * m + i]) *
-                              (tb == Trans::no ? b[p * n + j] : b[j * k + p]);
+            ref[i * n + j] +=
+                (ta == Trans::no ? a[i * k + p] : a[p * m + i]) * (tb == Trans::no ? b[p * n + j] : b[j * k + p]);
       for (int i = 0; i < m * n; ++i) EXPECT_NEAR(out[i], ref[i], 1e-12);
     }
 }

@@ -51,24 +51,35 @@ TEST(BinaryDeathTest, MismatchNamesOpAndBothShapes) {
 // Reference values from the defining formulas, computed separately in long double.
 long double reference_unary(mt::Unary op, long double x) {
   switch (op) {
-    case mt::Unary::neg: return -x;
-    case mt::Unary::exp: return std::exp(x);
-    case mt::Unary::log: return std::log(x);
-    case mt::Unary::tanh: return std::tanh(x);
-    case mt::Unary::relu: return x > 0 ? x : 0;
-    case mt::Unary::sigmoid: return 1 / (1 + std::exp(-x));
-    case mt::Unary::softplus: return std::log(1 + std::exp(x));
-    case mt::Unary::mish: return x * std::tanh(std::log(1 + std::exp(x)));
-    case mt::Unary::square: return x * x;
-    case mt::Unary::sqrt: return std::sqrt(x);
-    case mt::Unary::abs: return std::fabs(x);
+    case mt::Unary::neg:
+      return -x;
+    case mt::Unary::exp:
+      return std::exp(x);
+    case mt::Unary::log:
+      return std::log(x);
+    case mt::Unary::tanh:
+      return std::tanh(x);
+    case mt::Unary::relu:
+      return x > 0 ? x : 0;
+    case mt::Unary::sigmoid:
+      return 1 / (1 + std::exp(-x));
+    case mt::Unary::softplus:
+      return std::log(1 + std::exp(x));
+    case mt::Unary::mish:
+      return x * std::tanh(std::log(1 + std::exp(x)));
+    case mt::Unary::square:
+      return x * x;
+    case mt::Unary::sqrt:
+      return std::sqrt(x);
+    case mt::Unary::abs:
+      return std::fabs(x);
   }
   return 0;
 }
 
-const mt::Unary kUnaryOps[] = {mt::Unary::neg,      mt::Unary::exp,  mt::Unary::log,    mt::Unary::tanh,
-                               mt::Unary::relu,     mt::Unary::sigmoid, mt::Unary::softplus, mt::Unary::mish,
-                               mt::Unary::square,   mt::Unary::sqrt, mt::Unary::abs};
+const mt::Unary kUnaryOps[] = {mt::Unary::neg,    mt::Unary::exp,     mt::Unary::log,      mt::Unary::tanh,
+                               mt::Unary::relu,   mt::Unary::sigmoid, mt::Unary::softplus, mt::Unary::mish,
+                               mt::Unary::square, mt::Unary::sqrt,    mt::Unary::abs};
 
 bool positive_domain(mt::Unary op) { return op == mt::Unary::log || op == mt::Unary::sqrt; }
 

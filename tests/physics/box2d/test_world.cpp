@@ -29,9 +29,7 @@ std::vector<b2::Vec2> square(double h) { return {{-h, -h}, {h, -h}, {h, h}, {-h,
 // A square room of half-size h, clockwise: its inside is the free side.
 std::vector<b2::Vec2> room(double h) { return {{-h, -h}, {-h, h}, {h, h}, {h, -h}}; }
 
-bool bitwise_equal(const b2::BodyState& a, const b2::BodyState& b) {
-  return std::memcmp(&a, &b, sizeof(a)) == 0;
-}
+bool bitwise_equal(const b2::BodyState& a, const b2::BodyState& b) { return std::memcmp(&a, &b, sizeof(a)) == 0; }
 
 }  // namespace
 
@@ -191,6 +189,4 @@ TEST(Box2dWorld, StepIsAFunctionOfTheWrittenState) {
 }
 
 // The same experiment with Box2D's default warm starting shows the hidden state it would carry.
-TEST(Box2dWorld, WarmStartingWouldCarryHiddenContactState) {
-  EXPECT_GE(history_vs_fresh(true).first, 0);
-}
+TEST(Box2dWorld, WarmStartingWouldCarryHiddenContactState) { EXPECT_GE(history_vs_fresh(true).first, 0); }

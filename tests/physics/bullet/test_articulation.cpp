@@ -15,7 +15,8 @@ namespace {
 
 bt::ArticulationDesc reacher_articulation() {
   bt::ArticulationDesc d;
-  bt::Body link{testmodels::kLinkMass, {0.05, 0.0, 0.0}, {testmodels::kLinkIxx, testmodels::kLinkIzz, testmodels::kLinkIzz}};
+  bt::Body link{
+      testmodels::kLinkMass, {0.05, 0.0, 0.0}, {testmodels::kLinkIxx, testmodels::kLinkIzz, testmodels::kLinkIzz}};
   bt::Body tip{testmodels::kTipMass, {0.11, 0.0, 0.0}, {testmodels::kTipI, testmodels::kTipI, testmodels::kTipI}};
   d.chain.links.push_back({bt::JointType::revolute, {0, 0, 1}, {0, 0, 0.01}, link});
   d.chain.links.push_back({bt::JointType::revolute, {0, 0, 1}, {0.1, 0, 0}, bt::combine(link, tip)});
@@ -52,13 +53,22 @@ TEST(Articulation, RungeKuttaMatchesClosedFormIntegration) {
       const double h = 0.01;
       double k1[2], k2[2], k3[2], k4[2], qs[2], vs[2];
       closed_acc(qr, vr, u, k1);
-      for (int i = 0; i < 2; ++i) { qs[i] = qr[i] + 0.5 * h * vr[i]; vs[i] = vr[i] + 0.5 * h * k1[i]; }
+      for (int i = 0; i < 2; ++i) {
+        qs[i] = qr[i] + 0.5 * h * vr[i];
+        vs[i] = vr[i] + 0.5 * h * k1[i];
+      }
       double v2[2] = {vs[0], vs[1]};
       closed_acc(qs, vs, u, k2);
-      for (int i = 0; i < 2; ++i) { qs[i] = qr[i] + 0.5 * h * v2[i]; vs[i] = vr[i] + 0.5 * h * k2[i]; }
+      for (int i = 0; i < 2; ++i) {
+        qs[i] = qr[i] + 0.5 * h * v2[i];
+        vs[i] = vr[i] + 0.5 * h * k2[i];
+      }
       double v3[2] = {vs[0], vs[1]};
       closed_acc(qs, vs, u, k3);
-      for (int i = 0; i < 2; ++i) { qs[i] = qr[i] + h * v3[i]; vs[i] = vr[i] + h * k3[i]; }
+      for (int i = 0; i < 2; ++i) {
+        qs[i] = qr[i] + h * v3[i];
+        vs[i] = vr[i] + h * k3[i];
+      }
       double v4[2] = {vs[0], vs[1]};
       closed_acc(qs, vs, u, k4);
       for (int i = 0; i < 2; ++i) {

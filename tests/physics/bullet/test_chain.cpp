@@ -16,7 +16,8 @@ namespace {
 bt::ChainDesc reacher_chain() {
   bt::ChainDesc d;
   d.gravity = {0.0, 0.0, -9.81};
-  bt::Body link{testmodels::kLinkMass, {0.05, 0.0, 0.0}, {testmodels::kLinkIxx, testmodels::kLinkIzz, testmodels::kLinkIzz}};
+  bt::Body link{
+      testmodels::kLinkMass, {0.05, 0.0, 0.0}, {testmodels::kLinkIxx, testmodels::kLinkIzz, testmodels::kLinkIzz}};
   bt::Body tip{testmodels::kTipMass, {0.11, 0.0, 0.0}, {testmodels::kTipI, testmodels::kTipI, testmodels::kTipI}};
   d.links.push_back({bt::JointType::revolute, {0, 0, 1}, {0, 0, 0.01}, link});
   d.links.push_back({bt::JointType::revolute, {0, 0, 1}, {0.1, 0, 0}, bt::combine(link, tip)});
@@ -26,21 +27,28 @@ bt::ChainDesc reacher_chain() {
 bt::ChainDesc pendulum_chain() {
   bt::ChainDesc d;
   d.gravity = {0.0, 0.0, -9.81};
-  d.links.push_back({bt::JointType::prismatic, {1, 0, 0}, {0, 0, 0},
-                     {10.471975511965979, {0, 0, 0}, {0.048171087355043531, 0.12671090369478843, 0.12671090369478843}}});
-  d.links.push_back({bt::JointType::revolute, {0, 1, 0}, {0, 0, 0},
-                     {5.0185916413633063, {0.0005, 0, 0.3}, {0.18874976687308845, 0.18874976687308845, 0.0059070042064090326}}});
+  d.links.push_back(
+      {bt::JointType::prismatic,
+       {1, 0, 0},
+       {0, 0, 0},
+       {10.471975511965979, {0, 0, 0}, {0.048171087355043531, 0.12671090369478843, 0.12671090369478843}}});
+  d.links.push_back(
+      {bt::JointType::revolute,
+       {0, 1, 0},
+       {0, 0, 0},
+       {5.0185916413633063, {0.0005, 0, 0.3}, {0.18874976687308845, 0.18874976687308845, 0.0059070042064090326}}});
   return d;
 }
 
 }  // namespace
 
 TEST(Combine, MergesMassComAndParallelAxisInertia) {
-  const bt::Body link{testmodels::kLinkMass, {0.05, 0, 0}, {testmodels::kLinkIxx, testmodels::kLinkIzz, testmodels::kLinkIzz}};
+  const bt::Body link{
+      testmodels::kLinkMass, {0.05, 0, 0}, {testmodels::kLinkIxx, testmodels::kLinkIzz, testmodels::kLinkIzz}};
   const bt::Body tip{testmodels::kTipMass, {0.11, 0, 0}, {testmodels::kTipI, testmodels::kTipI, testmodels::kTipI}};
   const bt::Body b = bt::combine(link, tip);
-  EXPECT_NEAR(b.mass, 0.039793506945470715, 1e-17);                 // m2 of ENVS.md §2.2
-  EXPECT_NEAR(b.mass * b.com[0], 0.0022410027595607192, 1e-17);      // s2
+  EXPECT_NEAR(b.mass, 0.039793506945470715, 1e-17);                                        // m2 of ENVS.md §2.2
+  EXPECT_NEAR(b.mass * b.com[0], 0.0022410027595607192, 1e-17);                            // s2
   EXPECT_NEAR(b.inertia[2] + b.mass * b.com[0] * b.com[0], 1.7903936532808232e-4, 1e-17);  // I2 about joint1
 }
 
