@@ -94,7 +94,7 @@ def mimic_rates(binary, names, seconds):
         return {}
     pattern = "^(" + "|".join(names) + ")$"
     with tempfile.NamedTemporaryFile(suffix=".json") as out:
-        cmd = pin() + [binary, f"--benchmark_filter={pattern}", f"--benchmark_min_time={seconds}s",
+        cmd = pin() + [binary, f"--benchmark_filter={pattern}", f"--benchmark_min_time={seconds}",
                        "--benchmark_format=json", f"--benchmark_out={out.name}"]
         subprocess.run(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, check=False)
         try:
@@ -144,6 +144,11 @@ def main():
         why = "not found" if not os.path.exists(args.env_bench) else "has no env_step/pushcube|pickcube yet"
         print(f"# mimic env_bench {args.env_bench} {why}: ManiSkill's numbers only")
         return
+    print_table(peer, mimic, header)
+
+
+def print_table(peer, mimic, header):
+    """The ratio table: mimic env steps/s over ManiSkill's, per benchmark name both have."""
     print(f"\nenv steps/s, single thread ({header})")
     print(f"{'benchmark':26s} {'mimic':>12s} {'ManiSkill':>12s} {'ratio':>9s}")
     for name, rate in peer.items():
