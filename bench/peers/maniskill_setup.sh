@@ -61,6 +61,16 @@ else
   # maniskill_mp_runner.py (pip then warns that mani-skill wants 0.1.1: expected).
   "${pip[@]}" install "mplib==0.2.1" "numpy>=1.26,<1.27"
 fi
+# MANISKILL_BASELINES=1: also what ManiSkill's examples/baselines/{bc,diffusion_policy} import (run from a
+# checkout outside the repo; their timings are in the issue #10 report, their code is never committed).
+if [ "${MANISKILL_BASELINES:-0}" = 1 ]; then
+  if have tyro "" && have diffusers "" && have tensorboard "" && have wandb ""; then
+    say "baseline extras (tyro, diffusers, tensorboard, wandb) already installed"
+  else
+    say "installing the baseline extras tyro diffusers tensorboard wandb"
+    "${pip[@]}" install tyro diffusers tensorboard wandb "numpy>=1.26,<1.27"
+  fi
+fi
 for p in mani-skill sapien mplib numpy torch gymnasium h5py toppra pytorch-kinematics; do
   printf 'maniskill_setup:   %-20s %s\n' "$p" "$("$venv/bin/python" -m pip show "$p" 2>/dev/null | sed -n 's/^Version: //p')"
 done
