@@ -13,6 +13,8 @@ import mimic.nn;
 import mimic.optim;
 import mimic.dist;
 
+void register_peak_benchmarks(std::size_t stream_bytes);  // bench_peak.cpp
+
 namespace {
 
 constexpr int kObs = 11, kHidden = 256, kAct = 2, kDataset = 10000;
@@ -122,6 +124,8 @@ const bool kRegistered = [] {
     benchmark::RegisterBenchmark(("gaussian_train_step/" + std::to_string(b)).c_str(), gaussian_train_step, b);
   benchmark::RegisterBenchmark("mlp_infer/1", mlp_infer);
   for (int n : {64, 256, 1024}) benchmark::RegisterBenchmark(("matmul/" + std::to_string(n)).c_str(), matmul, n);
+  // mlp_infer/1's floor: streaming the policy's weights (every parameter, float32) once from L2.
+  register_peak_benchmarks(Fixture(kAct, 1).params.values().size() * sizeof(float));
   return true;
 }();
 

@@ -178,6 +178,31 @@ def torch_workloads(min_time, only=None):
     return res, torch.__version__, sum(p.numel() for p in net.parameters())
 
 
+def flops_per_item():
+    """FLOPs per item of each workload, counted by PyTorch's FlopCounterMode on this network (GEMM and
+    conv FLOPs, the bulk; elementwise work is not counted). Empty where PyTorch has no flop counter."""
+    try:
+        from torch.utils.flop_counter import FlopCounterMode
+    except ImportError:
+        return {}
+    net = Unet(ACT, TO * OBS)
+    out = {}
+    for b in (1, 64):
+        x, c = torch.randn(b, TP, ACT), torch.randn(b, TO * OBS)
+        with FlopCounterMode(display=False) as fc, torch.no_grad():
+            net(x, torch.tensor([50] * b), c)
+        fwd = fc.get_total_flops() / b
+        out[f"unet_forward/{b}"] = fwd
+        out[f"ddpm_chunk/{b}"] = 100 * fwd
+        out[f"ddim_chunk/10/{b}"] = 10 * fwd
+    bs = 256
+    x, c = torch.randn(bs, TP, ACT), torch.randn(bs, TO * OBS)
+    with FlopCounterMode(display=False) as fc:
+        F.mse_loss(net(x, torch.randint(0, 100, (bs,)), c), x).backward()
+    out["diffusion_train_step/256"] = fc.get_total_flops() / bs
+    return out
+
+
 def mimic_workloads(bench, min_time, only=None):
     cmd = [bench, "--benchmark_format=json", f"--benchmark_min_time={min_time}"]
     if only is not None:
@@ -186,42 +211,96 @@ def mimic_workloads(bench, min_time, only=None):
     return {b["name"]: b["items_per_second"] for b in data["benchmarks"] if "items_per_second" in b}
 
 
-# Targets of issue 5 as speed-up factors over PyTorch (ddpm_chunk/1 is an absolute ≤ 80 ms).
-TARGETS = {"unet_forward/1": 3.5, "ddpm_chunk/64": 1.5, "diffusion_train_step/256": 1.3}
+# Issue 12's targets as speed-up factors over PyTorch (ddpm_chunk/1 is an absolute <= 80 ms).
+TARGETS = {"unet_forward/1": 8.0, "unet_forward/64": 4.0, "ddpm_chunk/64": 4.0, "diffusion_train_step/256": 3.0}
+
+
+def torch_side(python, min_time, only):
+    """Runs this script's --torch-worker mode under `python` (one PyTorch install)."""
+    cmd = [python, os.path.abspath(__file__), "--torch-worker", "--min-time", str(min_time)]
+    if only is not None:
+        cmd += ["--filter", only.pattern]
+    r = json.loads(subprocess.run(cmd, capture_output=True, text=True, check=True).stdout)
+    FLOPS.update(r.get("flops", {}))
+    return r["res"], r["version"], r["nparams"]
+
+
+FLOPS = {}  # per item, from the first peer that can count them
+
+
+def combine(runs, stat):
+    """Per workload, the median (or best) of the runs' rates."""
+    out = {}
+    for k in runs[0]:
+        vals = sorted(r[k] for r in runs if k in r)
+        out[k] = vals[len(vals) // 2] if stat == "median" else vals[-1]
+    return out
 
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--bench", default="build/bench/diffusion/diffusion_bench", help="diffusion_bench binary")
     ap.add_argument("--min-time", type=float, default=2.0, help="CPU seconds per workload, each side")
-    ap.add_argument("--repeat", type=int, default=1, help="alternating runs per side; the best rate is kept")
+    ap.add_argument("--repeat", type=int, default=1, help="alternating runs per side")
+    ap.add_argument("--stat", choices=["median", "best"], default="median",
+                    help="how the repeated runs are combined per workload and side")
     ap.add_argument("--filter", default=None,
                     help="regex: only the workloads it matches, on both sides (e.g. diffusion_train_step)")
+    ap.add_argument("--torch-python", action="append", default=None,
+                    help="a python interpreter with PyTorch (repeat for several installs: one ratio column "
+                         "each); default: this interpreter")
+    ap.add_argument("--before", default=None,
+                    help="a second diffusion_bench (e.g. the previous commit's), run in the same rounds: adds its "
+                         "time and an after/before column")
+    ap.add_argument("--peak", type=float, default=None,
+                    help="FP32 FMA peak of one core in GFLOP/s (nn_bench's fma_peak row) for the of-peak column")
+    ap.add_argument("--torch-worker", action="store_true", help=argparse.SUPPRESS)
     args = ap.parse_args()
     only = re.compile(args.filter) if args.filter else None
+    if args.torch_worker:
+        res, version, nparams = torch_workloads(args.min_time, only)
+        print(json.dumps({"res": res, "version": version, "nparams": nparams, "flops": flops_per_item()}))
+        return
     if not os.access(args.bench, os.X_OK):
         sys.exit(f"diffusion_peer: {args.bench}: not an executable diffusion_bench (build it first)")
-    mimic, peer = {}, {}
+    pythons = args.torch_python or [sys.executable]
+    mimic_runs, peer_runs, meta, loads, before_runs = [], {p: [] for p in pythons}, {}, [], []
     for _ in range(max(1, args.repeat)):
-        for dst, src in ((mimic, mimic_workloads(args.bench, args.min_time, only)),):
-            for k, v in src.items():
-                dst[k] = max(v, dst.get(k, 0.0))
-        t, version, nparams = torch_workloads(args.min_time, only)
-        for k, v in t.items():
-            peer[k] = max(v, peer.get(k, 0.0))
-    print(f"# PyTorch {version}, torch.set_num_threads(1), {nparams:,} parameters; items per CPU second; "
-          f"load average {os.getloadavg()[0]:.1f}")
-    hdr = f"{'workload':<28}{'mimic ms':>11}{'PyTorch ms':>12}{'speed-up':>10}{'target':>10}"
+        if args.before:
+            before_runs.append(mimic_workloads(args.before, args.min_time, only))
+        mimic_runs.append(mimic_workloads(args.bench, args.min_time, only))
+        for py in pythons:
+            t, version, nparams = torch_side(py, args.min_time, only)
+            peer_runs[py].append(t)
+            meta[py] = (version, nparams)
+        loads.append(os.getloadavg()[0])
+    mimic = combine(mimic_runs, args.stat)
+    before = combine(before_runs, args.stat) if before_runs else {}
+    peers = {py: combine(peer_runs[py], args.stat) for py in pythons}
+    for i, py in enumerate(pythons):
+        print(f"# peer {i + 1}: PyTorch {meta[py][0]} ({py}), {meta[py][1]:,} parameters")
+    print(f"# one thread per side; items per CPU second; {args.stat} of {max(1, args.repeat)} alternating runs, "
+          f"{args.min_time:g} s per workload; load average {min(loads):.1f}-{max(loads):.1f}")
+    cols = "".join(f"{'PT' + str(i + 1) + ' ms':>11}{'speed-up':>9}" for i in range(len(pythons)))
+    bcols = f"{'before ms':>11}{'after/bef':>10}" if before else ""
+    hdr = f"{'workload':<26}{'mimic ms':>10}{cols}{'target':>9}{'GFLOP/s':>9}{'of peak':>8}{bcols}"
     print(hdr)
     print("-" * len(hdr))
-    for name, t in peer.items():
+    for name in peers[pythons[0]]:
         if name not in mimic:
-            print(f"{name:<28}{'missing':>11}")
+            print(f"{name:<26}{'missing':>10}")
             continue
         items = int(name.split("/")[-1])
-        m_ms, t_ms = 1e3 * items / mimic[name], 1e3 * items / t
+        row = f"{name:<26}{1e3 * items / mimic[name]:>10.2f}"
+        for py in pythons:
+            t = peers[py].get(name)
+            row += f"{1e3 * items / t:>11.2f}{mimic[name] / t:>8.2f}x" if t else f"{'-':>11}{'-':>9}"
         tgt = f">={TARGETS[name]:.1f}x" if name in TARGETS else ("<=80 ms" if name == "ddpm_chunk/1" else "")
-        print(f"{name:<28}{m_ms:>11.2f}{t_ms:>12.2f}{mimic[name] / t:>9.2f}x{tgt:>10}")
+        bcol = f"{1e3 * items / before[name]:>11.2f}{mimic[name] / before[name]:>9.3f}x" if name in before else ""
+        gf = mimic[name] * FLOPS[name] / 1e9 if name in FLOPS else None
+        gcol = f"{gf:>9.1f}" if gf is not None else f"{'-':>9}"
+        gcol += f"{gf / args.peak:>7.1%}" if gf is not None and args.peak else f"{'-':>8}"
+        print(f"{row}{tgt:>9}{gcol}{bcol}")
 
 
 if __name__ == "__main__":

@@ -7,5 +7,4 @@ set -euo pipefail
 source "$(dirname "$0")/torch_peer.sh"
 bench=${1:-build/bench/diffusion/diffusion_bench}
 shift || true
-ensure_torch_peer
 exec_torch_peer -- diffusion_peer.py --bench "$bench" "$@"
