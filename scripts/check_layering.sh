@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
-# Enforces DESIGN.md's layering: modules/ never imports envs, physics or learners, only physics/
+# Enforces docs/design.md §1's layering: modules/ never imports envs, physics or learners, only physics/
 # and envs/ include Bullet or Box2D headers, and no learner imports the CLI library; then the
-# include-before-import rule (scripts/check_include_order.py). Also prints a per-module line count.
+# include-before-import rule (scripts/check_include_order.py) and that every citation of docs/ resolves
+# (scripts/check_doc_refs.py). Also prints a per-module line count.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 status=0
@@ -26,6 +27,7 @@ if [ -n "$bad" ]; then
 fi
 [ $status -eq 0 ] && echo "layering: ok"
 python3 scripts/check_include_order.py || status=1
+python3 scripts/check_doc_refs.py || status=1
 echo "lines per module (interface + implementation):"
 for dir in modules/* physics/* envs/* learners/*; do
   [ -d "$dir" ] || continue

@@ -5,14 +5,14 @@ with the same seeds, printing the loss traces, each seed's success rate and the 
 
 It answers "what success rate does the real PyTorch loop reach on the same data and evaluation
 protocol?" (the handout prints one run: 0.44). The env, the expert and the network are
-learners_peer.py's (NumPy Reacher-v4 from the ENVS.md closed forms, the course's tanh-MLP expert,
+learners_peer.py's (NumPy Reacher-v4 from the docs/environments.md §2.2 closed forms, the course's tanh-MLP expert,
 mlp(11,128,4,2) with logstd clamped to [-5, 2] and sigma = exp(logstd) + 1e-8).
 
   --data expert    5 x 50 demonstrations of the course expert on the NumPy Reacher-v4, drawn per seed
                    (what `mimic main` does by default, with its own reset stream)
   --data course    the course's own 5 x 50 file (tests/testdata/course/reacher_expert_data.npz; mimic
                    gets it with --dataset)
-  --batching perm     ALGORITHMS §3: one permutation per epoch, 7 full batches of 32 (the current skeleton)
+  --batching perm     docs/algorithms.md §3: one permutation per epoch, 7 full batches of 32 (the current skeleton)
   --batching handout  the 2024 skeleton's loop (CSE-579-HW1 11642e3 bc.py: np.random.shuffle of the 5
                    trajectory indices every epoch, then per batch 32 (trajectory, t) pairs from
                    np.random.randint, with replacement). With seed 0 and --data course this reproduces the

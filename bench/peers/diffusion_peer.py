@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""PyTorch peer of diffusion_bench: the same ConditionalUnet1D (ALGORITHMS.md §6.3, ManiSkill size
+"""PyTorch peer of diffusion_bench: the same ConditionalUnet1D (docs/algorithms.md §6.3, ManiSkill size
 [64, 128, 256] / E 64 / kernel 5, pred_horizon 16, obs 2 x 11, action 2), the same 100-step DDPM
 (diffusers' clipped squaredcos_cap_v2 step, written out here because diffusers is not a Debian
 package) and 10-step DDIM loops, and the same training step (gather, noise and timestep draw,

@@ -5,7 +5,7 @@ The handout's 579 Gaussian BC run, replayed in PyTorch for 10 epochs: main.py's 
 (torch.manual_seed(0), random.seed(0), np.random.seed(0)), PolicyGaussian = mlp(11,128,4,2) with logstd
 clamped to [-5, 2], Adam 1e-4, and the batches of the 2024 bc.py skeleton (CSE-579-HW1 11642e3): each
 epoch np.random.shuffle of the 5 trajectory indices, then 7 batches of 32 (trajectory, t) pairs drawn
-with np.random.randint. This reproduces the handout's printed epochs 0-9 (ALGORITHMS.md §9) to 2e-7.
+with np.random.randint. This reproduces the handout's printed epochs 0-9 (docs/algorithms.md §9) to 2e-7.
 Saved: the initial state_dict (trunk.{0,2,4}.{weight,bias}, float32), batch_rows (70 x 32 int64 flat
 row indices into the (5 x 50) course data) and torch_step_losses (70 float64).
 Usage: /usr/bin/python3 bench/peers/gen_bc579_handout_trace.py [out.npz]

@@ -4,7 +4,7 @@
 The DISABLED_ gtest ReinforceDump.DISABLED_OneIteration (tests/learners/reinforce/test_pg_dump.cpp)
 initialises mimic's RLPolicy mlp(4,64,2,2) and RLBaseline mlp(4,64,1,2) from fixed Rng seeds, runs
 ITERS iterations of train_reinforce on inverted-pendulum-v4 (100 trajectories of <= 200 steps, the
-ALGORITHMS §7 defaults) and dumps the initial weights, every iteration's batch (lengths,
+docs/algorithms.md §7 defaults) and dumps the initial weights, every iteration's batch (lengths,
 observations, actions) and the baseline's minibatch permutations. This script replays the same
 iterations in PyTorch from the same initial weights on the same batches and permutations --
 returns-to-go (0.99), normalisation with the population std + 1e-9, 5 epochs of N // 64 baseline

@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """PyTorch peer for the learner loops: the 579 Gaussian BC on Reacher-v4 and the 571 REINFORCE on
 InvertedPendulum-v4, written the way the course code runs them (PyTorch, one thread; the envs in
-NumPy/Python floats from the closed forms of ENVS.md §2.2 and §3.2, RK4 with 2 substeps), timed in
+NumPy/Python floats from the closed forms of docs/environments.md §2.2 and §3.2, RK4 with 2 substeps), timed in
 this process, next to `mimic main` on the same core in the same invocation. Prints one ratio table.
 
   loop           what both sides do, end to end
@@ -17,11 +17,11 @@ runs its episodes batched. Run with bench/peers/run_learners_peer.sh (Debian pyt
 taskset -c 0, one thread). Usage: learners_peer.py --mimic build/mimic [--pg-iters N] [--only bc|pg]
 
 Statistics mode (no mimic, no timing): learners_peer.py --pg-seeds 0-9 [--pg-legacy] [--pg-no-limits]
-[--pg-returns batch|skeleton|none] (mimic's return_normalization: ALGORITHMS §7's standardisation, the
+[--pg-returns batch|skeleton|none] (mimic's return_normalization: docs/algorithms.md §7's standardisation, the
 571 skeleton's hint as written, G - mean/(std + 1e-9), or raw returns)
 runs the same REINFORCE with the 100 trajectories of an iteration stepped together, on a pendulum
 that also has MuJoCo's soft joint limits (the slider at +-1 m matters once episodes get long; it
-reproduces ENVS.md §3.4: a = +3 from rest first passes 1 m at step 8, peaks at 1.07007 m, rests at
+reproduces docs/environments.md §3.4: a = +3 from rest first passes 1 m at step 8, peaks at 1.07007 m, rests at
 1.00201 m with the hinge at -1.57319), and prints each seed's trace, success and avg reward (all).
 """
 import argparse
@@ -273,7 +273,7 @@ def main():
                     "seeds A-B, printing the trace, success and avg reward per seed and their mean +- sd")
     ap.add_argument("--pg-legacy", action="store_true", help="with --pg-seeds: the gym -v2 (MuJoCo 2.1.0) constants")
     ap.add_argument("--pg-no-limits", action="store_true", help="with --pg-seeds: drop MuJoCo's soft joint limits "
-                    "(slider +-1 m, hinge +-90 deg), i.e. the bare closed form of ENVS.md §3.2")
+                    "(slider +-1 m, hinge +-90 deg), i.e. the bare closed form of docs/environments.md §3.2")
     ap.add_argument("--pg-returns", choices=["batch", "skeleton", "none"], default="batch",
                     help="with --pg-seeds: how the returns are scaled (mimic's return_normalization)")
     a = ap.parse_args()

@@ -10,7 +10,7 @@ summary:
    JSON `success` = the last `success` row.
 2. ManiSkill's loaders: `mani_skill.utils.io_utils.load_json` and
    `mani_skill.trajectory.dataset.ManiSkillTrajectoryDataset` (3.0.1's generic dataset; it drops each episode's
-   last obs) load it, with len = sum of T; the IL baselines' reading (DATA_FORMATS.md §2.4: episodes in JSON
+   last obs) load it, with len = sum of T; the IL baselines' reading (docs/data_formats.md §2.4: episodes in JSON
    order, `obs[:-1]` + `actions`; groups sorted by their number for Diffusion Policy) gives the same rows.
 3. Replay in ManiSkill: for each episode `gym.make(env_id, control_mode=<the file's>, obs_mode=state|none,
    sim_backend=physx_cpu)`, `reset(**reset_kwargs)` (the seed; or `--use-first-env-state`: `set_state_dict`

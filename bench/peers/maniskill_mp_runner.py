@@ -1,6 +1,6 @@
 """Runs ManiSkill 3.0.1's own motion-planning demo generator with mplib 0.2.1 (issue #10 reference side).
 
-mani-skill 3.0.1 pins mplib 0.1.1, whose `Planner(...)` segfaults here (MANIPULATION.md Part C). mplib 0.2.1
+mani-skill 3.0.1 pins mplib 0.1.1, whose `Planner(...)` segfaults here (docs/manipulation.md Part C). mplib 0.2.1
 works, but three calls ManiSkill makes changed signature. This file is only an adapter: it subclasses
 mplib 0.2.1's Planner so that the 0.1.1-style calls ManiSkill makes are forwarded to 0.2.1, installs it as
 `mplib.Planner`, then runs `mani_skill.examples.motionplanning.panda.run` unchanged with the same flags:

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Installs the ManiSkill 3.0.1 reference peer (issue #10): a venv with mani-skill==3.0.1 and the motion
-# planner mplib 0.2.1 (3.0.1 pins 0.1.1, whose planner segfaults: MANIPULATION.md Part C), plus the Vulkan
+# planner mplib 0.2.1 (3.0.1 pins 0.1.1, whose planner segfaults: docs/manipulation.md Part C), plus the Vulkan
 # pieces SAPIEN needs even for state-only simulation (Debian 12's stock lavapipe is too old; the
 # bookworm-backports one works). Idempotent: each step checks first and says what it did or found.
 # mani-skill is never a dependency of mimic; only bench/peers/maniskill_*.py and the generators of

@@ -1,4 +1,4 @@
-"""NumPy implementations of the course envs from ENVS.md's closed forms, for the PyTorch peers
+"""NumPy implementations of the course envs from the closed forms of docs/environments.md §2.2, §3.2, for the PyTorch peers
 (learners_peer.py, bc_peer_seeds.py): Reacher-v4, InvertedPendulum-v4 one env at a time, and the
 pendulum batched with MuJoCo's soft joint limits."""
 import math
@@ -61,7 +61,7 @@ class ReacherV4:
             k3a = self._acc(r1, x0, x1, u0, u1)
             s0, s1, y0, y1 = q0 + h * x0, q1 + h * x1, v0 + h * k3a[0], v1 + h * k3a[1]
             k4a = self._acc(s1, y0, y1, u0, u1)
-            stage4 = (s0, s1)  # MuJoCo's kinematics after RK4 belong to the last stage (ENVS.md §1.2)
+            stage4 = (s0, s1)  # MuJoCo's kinematics after RK4 belong to the last stage (docs/environments.md §1.2)
             q0, q1 = q0 + h / 6 * (v0 + 2 * w0 + 2 * x0 + y0), q1 + h / 6 * (v1 + 2 * w1 + 2 * x1 + y1)
             v0 = v0 + h / 6 * (k1a[0] + 2 * k2a[0] + 2 * k3a[0] + k4a[0])
             v1 = v1 + h / 6 * (k1a[1] + 2 * k2a[1] + 2 * k3a[1] + k4a[1])
@@ -116,8 +116,8 @@ class InvertedPendulumV4:
 
 
 class PendulumBatch:
-    """N independent InvertedPendulum envs stepped together (NumPy vectorised RK4 of ENVS.md §3.2).
-    legacy=True uses the -v2 (MuJoCo 2.1.0 cylinder-approximation) constants of ENVS.md §3.2."""
+    """N independent InvertedPendulum envs stepped together (NumPy vectorised RK4 of docs/environments.md §3.2).
+    legacy=True uses the -v2 (MuJoCo 2.1.0 cylinder-approximation) constants of docs/environments.md §3.2."""
 
     V4 = (15.490567153329286, 0.64042426924369633, 1.5055774924089917, 0.0025092958206816532,
           14.769715200532211, 0.024616192000887018)

@@ -7,7 +7,7 @@ import mimic.physics.bullet;
 
 export namespace mimic::envs::inverted_pendulum {
 
-/// Which Gymnasium InvertedPendulum reward to reproduce (ENVS.md §3.3).
+/// Which Gymnasium InvertedPendulum reward to reproduce (docs/environments.md §3.3).
 enum class Version {
   v5,  ///< reward 1 per step, 0 on the terminating step (default)
   v4,  ///< reward 1 on every step, the terminating one included (v4, gym -v2, the course)
@@ -18,13 +18,13 @@ struct InvertedPendulumOptions {
   Version version = Version::v5;
   int max_steps = 1000;             // TimeLimit; the course's rollouts use 200
   double reset_noise_scale = 0.01;  // U(-s, s) on qpos and qvel at reset
-  /// gym 0.19 `-v2` masses (MuJoCo 2.1.0's capsule-as-cylinder rule, ENVS.md §3.2); derived,
+  /// gym 0.19 `-v2` masses (MuJoCo 2.1.0's capsule-as-cylinder rule, docs/environments.md §3.2); derived,
   /// never checked against recorded data.
   bool legacy_capsule_inertia = false;
   std::string name;  // spec name; empty = "inverted-pendulum" / "inverted-pendulum-v4"
 };
 
-/// Pendulum constants used by the expert and tests (ENVS.md §3.1).
+/// Pendulum constants used by the expert and tests (docs/environments.md §3.1).
 inline constexpr double kGear = 100.0;
 inline constexpr double kCtrlLimit = 3.0;
 inline constexpr double kTerminationAngle = 0.2;

@@ -16,7 +16,7 @@ class ScratchPool;  // per-thread Box2D worlds, a cache of EnvData's state (poin
 
 export namespace mimic::envs::point_maze {
 
-/// Ball, actuator and maze constants (ENVS.md §4.1, §4.2, §4.7).
+/// Ball, actuator and maze constants (docs/environments.md §4.1, §4.2, §4.7).
 inline constexpr double kDt = 0.01;                          // s per env step (timestep 0.01, frame_skip 1)
 inline constexpr double kBallRadius = 0.1;                   // m
 inline constexpr double kBallDensity = 133.33333333333334;   // kg/m^2: m = ρπr² = 4.1887902 kg, MuJoCo's sphere mass
@@ -25,7 +25,7 @@ inline constexpr double kGear = 100.0;                       // N per unit actio
 inline constexpr double kVelocityLimit = 5.0;                // m/s, per axis, clipped before each step
 inline constexpr double kGoalRadius = 0.45;                  // success: distance <= 0.45
 inline constexpr double kPositionNoise = 0.25;               // ± cell fractions added to goal and start
-inline constexpr double kWallInset = 0.0035;                 // wall skin correction δ (see ENVS.md §4.7)
+inline constexpr double kWallInset = 0.0035;                 // wall skin correction δ (see docs/environments.md §4.7)
 
 /// Gymnasium-Robotics' reward_type.
 enum class RewardType { sparse, dense };
@@ -54,7 +54,7 @@ inline constexpr Xy kCourseGoal{-2.0, 2.0};
 /// Centre of the course env's start distribution (± kPositionNoise per axis).
 inline constexpr Xy kCourseStart{-0.5, -2.0};
 
-/// PointMaze on a Box2D world (ENVS.md §4). Observation of the v3 envs (Gymnasium's dict,
+/// PointMaze on a Box2D world (docs/environments.md §4). Observation of the v3 envs (Gymnasium's dict,
 /// flattened): [x, y, vx, vy, achieved_x, achieved_y, desired_x, desired_y] (8); of the course
 /// env: [x, y, vx, vy] (4). qpos = ball (x, y), qvel = (vx, vy), aux = goal (x, y).
 /// reward_terms = {sparse (1 if d <= 0.45), dense (exp(−d))}; the reward is one of them.

@@ -13,7 +13,7 @@ import mimic.envs.api;
 
 export namespace mimic::envs::point_maze {
 
-/// Gains and noise shared by the PointMaze waypoint experts (ENVS.md §5.2, §5.4).
+/// Gains and noise shared by the PointMaze waypoint experts (docs/environments.md §5.2, §5.4).
 struct WaypointOptions {
   double p_gain = 10.0;
   double d_gain = -1.0;           // a = p·(target − pos) + d·vel

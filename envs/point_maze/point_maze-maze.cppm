@@ -25,7 +25,7 @@ struct Cell {
 /// What a map character means (Gymnasium-Robotics maps.py: 1, 0, "r", "g", "c").
 enum class CellKind : std::uint8_t { wall, empty, reset, goal, combined };
 
-/// The built-in maps (ENVS.md §4.3).
+/// The built-in maps (docs/environments.md §4.3).
 enum class MazeId {
   umaze,
   open,

@@ -7,7 +7,7 @@ import mimic.envs.api;
 
 export namespace mimic::envs::reacher {
 
-/// The course's interactive Reacher expert (ENVS.md §5.5, `reacher-course-mlp`): the mean head
+/// The course's interactive Reacher expert (docs/environments.md §5.5, `reacher-course-mlp`): the mean head
 /// of an rlkit TanhGaussianPolicy, a = tanh(W2 relu(W1 relu(W0 o + b0) + b1) + b2), layers
 /// 11 -> 256 -> 256 -> 2, evaluated in double. Weights come from an .npz with arrays fc0_weight,
 /// fc0_bias, fc1_weight, fc1_bias, mean_weight, mean_bias ([out, in], as

@@ -94,7 +94,7 @@ class ReacherEnv final : public Env {
 
  protected:
   void reset_model(EnvData& d, int i, core::Rng& rng) const override {
-    // Gymnasium's reset_model, draw for draw (ENVS.md §2.4).
+    // Gymnasium's reset_model, draw for draw (docs/environments.md §2.4).
     double* qpos = &d.qpos[i * kNq];
     double* qvel = &d.qvel[i * kNq];
     const double init_qpos[kNq] = {0.0, 0.0, 0.1, -0.1};

@@ -7,7 +7,7 @@ import mimic.physics.bullet;
 
 export namespace mimic::envs::reacher {
 
-/// Which Gymnasium Reacher semantics to reproduce (ENVS.md §2.3, §2.4).
+/// Which Gymnasium Reacher semantics to reproduce (docs/environments.md §2.3, §2.4).
 enum class Version {
   v5,  ///< 10-D observation, reward on the post-step state (default)
   v4,  ///< 11-D observation (last entry = 0), reward on the pre-step state: the course layout
@@ -17,7 +17,7 @@ enum class Version {
 struct ReacherOptions {
   Version version = Version::v5;
   /// gym 0.19 `Reacher-v2` capsule mass/inertia (MuJoCo 2.1.0's cylinder approximation,
-  /// ENVS.md §2.9); the course's expert data was recorded with it.
+  /// docs/environments.md §2.9); the course's expert data was recorded with it.
   bool legacy_capsule_inertia = false;
   double reward_dist_weight = 1.0;     // v5 only (v4 fixes both weights at 1)
   double reward_control_weight = 1.0;  // v5 only; the code default is 1 (the docstring's 0.1 is wrong)
@@ -25,7 +25,7 @@ struct ReacherOptions {
   std::string name;                    // spec name; empty = "reacher" / "reacher-v4"
 };
 
-/// Reacher constants used by the experts (ENVS.md §2.1).
+/// Reacher constants used by the experts (docs/environments.md §2.1).
 inline constexpr double kLink0Length = 0.1;   // joint0 to joint1
 inline constexpr double kLink1Length = 0.11;  // joint1 to the fingertip
 inline constexpr double kGear = 200.0;

@@ -9,7 +9,7 @@ namespace bt = physics::bullet;
 
 bt::ArticulationDesc reacher_model(bool legacy_capsule_inertia) {
   // MuJoCo 2.2.2's compiled capsule (r = 0.01, 0.1 long) and fingertip sphere (r = 0.01).
-  // Legacy: MuJoCo 2.1.0 treated a capsule as a cylinder of length L + r (ENVS.md §2.9).
+  // Legacy: MuJoCo 2.1.0 treated a capsule as a cylinder of length L + r (docs/environments.md §2.9).
   const double link_mass = legacy_capsule_inertia ? 0.034557519189487726 : 0.035604716740684321;
   const double link_izz = legacy_capsule_inertia ? 3.5709436495803979e-5 : 3.9175660390264734e-5;
   const double link_ixx = legacy_capsule_inertia ? 0.5 * link_mass * 1e-4 : 1.7383479349863525e-6;

@@ -23,7 +23,7 @@ struct ExpertOptions {
 /// Which physical system an env simulates (what a renderer draws, which state layout it has).
 enum class EnvFamily { reacher, inverted_pendulum, point_maze };
 
-/// A maze map (ENVS.md §4.2-4.3): row i top to bottom, column j left to right, cell (i, j)
+/// A maze map (docs/environments.md §4.2-4.3): row i top to bottom, column j left to right, cell (i, j)
 /// centred at x = (j + 0.5)·scale − cols·scale/2, y = rows·scale/2 − (i + 0.5)·scale.
 struct MazeLayout {
   int rows = 0;

@@ -10,7 +10,7 @@ import mimic.learners.common;
 
 export namespace mimic::learners::bc {
 
-/// Behaviour-cloning settings (ALGORITHMS §2, §3; the config keys of the same names).
+/// Behaviour-cloning settings (docs/algorithms.md §2, §3; the config keys of the same names).
 struct BcOptions {
   int num_epochs = 500;        // passes over the shuffled data (579/571 style)
   std::int64_t num_iters = 0;  // > 0: this many minibatches instead of epochs (ManiSkill style)

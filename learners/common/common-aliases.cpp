@@ -17,7 +17,7 @@ constexpr std::string_view kMainTrains[] = {"behavior_cloning", "dagger"};
 constexpr std::string_view kMainPolicies[] = {"gaussian", "autoregressive"};
 constexpr std::string_view kTasks[] = {"behavior_cloning", "dagger", "policy_gradient"};
 
-// CSE 579 HW1 (ALGORITHMS.md §3, §4.1, §5, §8.1): stochastic evaluation, 100 runs.
+// CSE 579 HW1 (docs/algorithms.md §3, §4.1, §5, §8.1): stochastic evaluation, 100 runs.
 std::vector<KeyDefault> table_579(std::string_view env, std::string_view algo) {
   const bool maze = env == "pointmaze-course";
   std::vector<KeyDefault> d = {
@@ -40,8 +40,8 @@ std::vector<KeyDefault> table_579(std::string_view env, std::string_view algo) {
       {"log_std_max", "2"},
       {"std_eps", "1e-8"},
   };
-  // The course's Reacher expert is the frozen tanh-MLP (ALGORITHMS §4.1, ENVS §5.5): its gentle actions
-  // (|a| < 0.5) are what the handouts' rewards reflect; the analytic expert saturates at ±1.
+  // The course's Reacher expert is the frozen tanh-MLP (docs/algorithms.md §4.1, docs/environments.md §5.5):
+  // its gentle actions (|a| < 0.5) are what the handouts' rewards reflect; the analytic expert saturates at ±1.
   if (!maze) d.push_back({"expert_mode", "course-mlp"});
   if (algo == "dagger") {
     d.push_back({"num_dagger_iters", "10"});
@@ -52,7 +52,7 @@ std::vector<KeyDefault> table_579(std::string_view env, std::string_view algo) {
   return d;
 }
 
-// CSE 571 HW3 (ALGORITHMS.md §2.1, §4.2, §7, §8.2).
+// CSE 571 HW3 (docs/algorithms.md §2.1, §4.2, §7, §8.2).
 std::vector<KeyDefault> table_571(std::string_view task, bool handout_preset) {
   if (task == "policy_gradient") {
     return {{"hidden_dim", "64"},

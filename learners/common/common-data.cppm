@@ -6,7 +6,7 @@ export module mimic.learners.common:data;
 
 export namespace mimic::learners {
 
-/// One rollout, as the course's path dicts hold it (DATA_FORMATS §1.1), plus what evaluation needs.
+/// One rollout, as the course's path dicts hold it (docs/data_formats.md §1.1), plus what evaluation needs.
 struct Path {
   int length = 0;               // T steps taken
   std::vector<double> obs;      // (T x obs_dim) o_t, the observation each action was taken in

@@ -19,7 +19,7 @@ EvalResult evaluate(const envs::Env& env, policies::Policy& policy, const EvalPr
   o.env_seed = p.env_seed;
   o.policy_seed = p.policy_seed;
   o.mode = p.deterministic ? policies::ActMode::deterministic : policies::ActMode::sample;
-  // The reference resets twice per episode (evaluate() and rollout()); mimic resets once (§8.1).
+  // The reference resets twice per episode (evaluate() and rollout()); mimic resets once (docs/algorithms.md §8.1).
   const auto paths = rollout(env, &policy, nullptr, o);
   std::vector<double> returns;
   std::vector<std::uint8_t> success;

@@ -12,7 +12,7 @@ import :stats;
 
 export namespace mimic::learners {
 
-/// When an evaluation episode counts as a success (ALGORITHMS §8.1, §8.2).
+/// When an evaluation episode counts as a success (docs/algorithms.md §8.1, §8.2).
 enum class SuccessRule {
   final_state,  ///< the env's success flag at the final state (Reacher: distance < 0.1; PointMaze: goal reached)
   survived,     ///< the episode ran the full episode_length steps (571 policy gradient: len(path) == 200)
@@ -59,9 +59,9 @@ EvalResult evaluate(const envs::Env& env, policies::Policy& policy, const EvalPr
 /// Summary numbers from per-episode outcomes (the course's formulas, Python float arithmetic).
 EvalResult summarize(std::vector<double> returns, std::vector<std::uint8_t> success, std::vector<int> lengths);
 
-/// "test {k}, success {True|False}, reward {R}" per episode, one line each (ALGORITHMS §8.4).
+/// "test {k}, success {True|False}, reward {R}" per episode, one line each (docs/algorithms.md §8.4).
 std::string episode_lines(const EvalResult& result);
-/// The three course summary lines, with two spaces after each colon (§8.4).
+/// The three course summary lines, with two spaces after each colon (docs/algorithms.md §8.4).
 std::string summary_lines(const EvalResult& result);
 /// The Wilson line `mimic eval` adds: "Success rate 95% Wilson interval:  [low, high]".
 std::string wilson_line(const EvalResult& result);

@@ -25,7 +25,7 @@ class Trainer {
   /// Trains `policy` with the given optimiser settings (constant lr).
   Trainer(policies::Policy& policy, const optim::OptimizerConfig& config);
 
-  /// One epoch as the 579 loops run it (ALGORITHMS §1.6): a fresh permutation of 0..N−1 from `rng`,
+  /// One epoch as the 579 loops run it (docs/algorithms.md §1.6): a fresh permutation of 0..N−1 from `rng`,
   /// then N // batch_size full batches in that order; the remainder is dropped. A non-finite loss
   /// stops with ErrorCode::numeric before the optimiser step (the weights stay those of the last good step).
   core::Expected<EpochLoss> epoch(const Transitions& data, int batch_size, core::Rng& rng);

@@ -12,10 +12,10 @@ import mimic.learners.common;
 
 export namespace mimic::learners::dagger {
 
-/// How much of each DAgger round's rollouts the expert drives (ALGORITHMS §4.3; default none = β ≡ 0).
+/// How much of each DAgger round's rollouts the expert drives (docs/algorithms.md §4.3; default none = β ≡ 0).
 enum class BetaSchedule { none, linear, exponential };
 
-/// DAgger settings (ALGORITHMS §4.1, §4.2; the config keys of the same names).
+/// DAgger settings (docs/algorithms.md §4.1, §4.2; the config keys of the same names).
 struct DaggerOptions {
   int num_dagger_iters = 10;
   int epochs_per_iter = 50;  // 579: int(num_epochs/10); 571: 400 (alias: 40)

@@ -5,7 +5,7 @@ module;
 export module mimic.learners.diffusion:chunks;
 import mimic.core;
 
-// Chunk datasets (ALGORITHMS §6.5): every training window materialised once as an observation
+// Chunk datasets (docs/algorithms.md §6.5): every training window materialised once as an observation
 // stack (T_o x obs_dim) and an action window (T_p x act_dim), normalised, float32.
 export namespace mimic::learners::diffusion {
 

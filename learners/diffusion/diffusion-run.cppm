@@ -63,7 +63,7 @@ std::vector<Demo> collect_demos(const envs::Env& env, envs::Expert& expert, int 
 EvalResult evaluate(const envs::Env& env, policies::DiffusionPolicy& policy, int episodes, std::uint64_t seed,
                     bool classify_routes = false, std::ostream* test_lines = nullptr);
 
-/// Writes the course's three summary lines (ALGORITHMS §8.4).
+/// Writes the course's three summary lines (docs/algorithms.md §8.4).
 void print_summary(std::ostream& out, const EvalResult& r);
 
 /// A finished run.

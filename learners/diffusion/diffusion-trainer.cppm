@@ -14,7 +14,7 @@ import :chunks;
 
 export namespace mimic::learners::diffusion {
 
-/// A named training recipe (issue 5 §3, ALGORITHMS §6.1): horizons, schedule, windowing,
+/// A named training recipe (issue 5 §3, docs/algorithms.md §6.1): horizons, schedule, windowing,
 /// optimiser, LR schedule, EMA and the training length.
 struct Recipe {
   std::string name;  // "course" or "maniskill"
@@ -50,7 +50,7 @@ policies::DiffusionSpec spec_for(const Recipe& recipe, int obs_dim, int act_dim)
 /// Total optimiser steps of a recipe over `n_windows` windows.
 std::int64_t total_steps(const Recipe& recipe, std::int64_t n_windows);
 
-/// One training step after another on a ChunkData (ALGORITHMS §6.4): minibatch from a seeded
+/// One training step after another on a ChunkData (docs/algorithms.md §6.4): minibatch from a seeded
 /// epoch permutation, ε ~ N(0, I), t ~ U{0..T−1}, MSE on the predicted noise, backward, AdamW at
 /// the scheduled lr, then the EMA update. Nothing allocates after the first step.
 class Trainer {

@@ -15,7 +15,7 @@ export namespace mimic::learners::reinforce {
 
 /// How the batch's returns-to-go are scaled before the baseline fit and the policy step.
 enum class ReturnNormalization {
-  batch,     ///< (G − mean)/(population std + 1e-9) over the whole batch (ALGORITHMS §7 step 2)
+  batch,     ///< (G − mean)/(population std + 1e-9) over the whole batch (docs/algorithms.md §7 step 2)
   skeleton,  ///< G − mean/(std + 1e-9): the 571 skeleton's hint taken literally, which the handout's printed run
              ///< follows
   none,      ///< raw returns-to-go
@@ -24,7 +24,7 @@ enum class ReturnNormalization {
 /// Parses "batch" | "skeleton" | "none".
 core::Expected<ReturnNormalization> parse_return_normalization(std::string_view name);
 
-/// REINFORCE with a learned state-value baseline (ALGORITHMS §7, 571 policy_gradient.py).
+/// REINFORCE with a learned state-value baseline (docs/algorithms.md §7, 571 policy_gradient.py).
 struct ReinforceOptions {
   int num_iters = 100;
   int num_trajs = 100;       // trajectories per iteration

@@ -21,7 +21,7 @@ export namespace mimic::data {
 core::Expected<Dataset> read_d4rl(const std::string& path);
 
 /// Converts D4RL maze2d observations [p, q, vp, vq] (qpos in (row, col) index space) to the
-/// Gymnasium-Robotics PointMaze frame for an H x W map (ENVS.md §4.8):
+/// Gymnasium-Robotics PointMaze frame for an H x W map (docs/environments.md §4.8):
 /// x = q + 0.7 - W/2, y = H/2 - 0.7 - p, vx = vq, vy = -vp. Converts every episode's
 /// observations and the infos qpos/qvel/goal columns in place; aborts unless obs_dim is 4.
 void d4rl_to_gymnasium_frame(Dataset& dataset, std::int64_t map_rows, std::int64_t map_cols);

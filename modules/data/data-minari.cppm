@@ -37,7 +37,7 @@ core::Expected<void> write_minari_hdf5(const std::string& path, const Dataset& d
 /// dir/data/main_data.hdf5 and dir/data/metadata.json. Needs final observations.
 core::Expected<void> write_minari_dir(const std::string& dir, const Dataset& dataset);
 
-/// The metadata.json text write_minari_dir writes (DATA_FORMATS §3.1 fields; the space values
+/// The metadata.json text write_minari_dir writes (docs/data_formats.md §3.1 fields; the space values
 /// are JSON strings containing JSON, with Python's bare -Infinity/Infinity tokens).
 std::string minari_metadata_json(const Dataset& dataset, std::uint64_t hdf5_bytes);
 

@@ -65,7 +65,7 @@ GroupNormLayer add_group_norm(ParamSet& params, std::string_view prefix, int gro
 /// x (B, C) or (B, C, L) → normalised per group, then per-channel affine.
 Var group_norm(Tape& tape, ParamSet& params, const GroupNormLayer& layer, Var x);
 
-/// Sinusoidal step embedding (ALGORITHMS §6.3): out (batch x dim) = [sin(t·f) | cos(t·f)] with
+/// Sinusoidal step embedding (docs/algorithms.md §6.3): out (batch x dim) = [sin(t·f) | cos(t·f)] with
 /// f_i = exp(−i·ln(10000)/(dim/2 − 1)), i < dim/2; dim even and ≥ 4.
 void sinusoidal_embedding(std::span<float> out, std::span<const float> t, int dim);
 /// The embedding as a tape input; `scratch` (batch x dim) holds it and must outlive backward().

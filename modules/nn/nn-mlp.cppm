@@ -22,7 +22,7 @@ struct LinearLayer {
 /// Adds "<prefix>.weight" (out x in) and "<prefix>.bias" (out) to `params`.
 LinearLayer add_linear(ParamSet& params, std::string_view prefix, int in, int out);
 
-/// ALGORITHMS §1.1 mlp(in, hidden, out, depth): depth 0 is Linear(in, out); otherwise
+/// docs/algorithms.md §1.1 mlp(in, hidden, out, depth): depth 0 is Linear(in, out); otherwise
 /// Linear(in, hidden), act, (depth − 1) × [Linear(hidden, hidden), act], Linear(hidden, out),
 /// then the optional output activation.
 struct MlpSpec {

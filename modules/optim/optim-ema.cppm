@@ -8,7 +8,7 @@ import mimic.nn;
 
 export namespace mimic::optim {
 
-/// How the EMA decay d evolves with the update count n (ALGORITHMS §6.6).
+/// How the EMA decay d evolves with the update count n (docs/algorithms.md §6.6).
 enum class EmaRule {
   diffusers,  ///< n ← n+1, s = max(0, n−1), d = 0 if s = 0 else min((1+s)/(10+s), max_decay); shadow −= (1−d)(shadow −
               ///< p)

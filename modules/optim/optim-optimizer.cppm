@@ -41,7 +41,7 @@ struct StateView {
 };
 
 /// SGD / Adam / AdamW over one flat parameter slab, with PyTorch's exact float32 update formulas
-/// (ALGORITHMS §1.3). State is one buffer per moment, laid out like the slab. step() never allocates.
+/// (docs/algorithms.md §1.3). State is one buffer per moment, laid out like the slab. step() never allocates.
 class Optimizer {
  public:
   /// An optimiser for a slab of `n` floats.

@@ -4,7 +4,7 @@ export module mimic.optim:schedule;
 
 export namespace mimic::optim {
 
-/// Learning-rate schedule families (ALGORITHMS §1.4).
+/// Learning-rate schedule families (docs/algorithms.md §1.4).
 enum class ScheduleKind { constant, warmup_cosine, step };
 
 /// A LambdaLR-style schedule: optimiser step k (0-based) uses lr(k) = base_lr · λ(k).

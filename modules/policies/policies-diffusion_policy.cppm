@@ -9,7 +9,7 @@ import mimic.nn;
 import :diffusion_schedule;
 import :unet;
 
-// The diffusion policy (ALGORITHMS §6.4): a ConditionalUnet1D ε-predictor, a noise schedule, and
+// The diffusion policy (docs/algorithms.md §6.4): a ConditionalUnet1D ε-predictor, a noise schedule, and
 // per-env observation queues and action chunks. Acting is batched: every env that needs a new
 // chunk at this step is denoised in one network call per denoising step.
 export namespace mimic::policies {

@@ -6,7 +6,7 @@ module;
 export module mimic.policies:diffusion_schedule;
 import mimic.core;
 
-// DDPM / DDIM scheduler maths (ALGORITHMS §6.2). Tables are computed in double and the per-step
+// DDPM / DDIM scheduler maths (docs/algorithms.md §6.2). Tables are computed in double and the per-step
 // coefficients cast to float once, so a sampling step is a handful of fused multiply-adds.
 export namespace mimic::policies {
 
@@ -61,7 +61,7 @@ NoiseSchedule make_schedule(BetaSchedule kind, int num_steps = 100, bool clip_sa
 void add_noise(const NoiseSchedule& s, std::span<float> out, std::span<const float> x0, std::span<const float> eps,
                std::span<const std::int32_t> t, int per_sample);
 
-/// The coefficients of DDPM step t (ALGORITHMS §6.2 (A) or (B)).
+/// The coefficients of DDPM step t (docs/algorithms.md §6.2 (A) or (B)).
 StepCoefs ddpm_coefs(const NoiseSchedule& s, DdpmVariant variant, int t);
 /// One DDPM reverse step in place on x (count floats), given ε̂ and standard normals z (ignored at
 /// t = 0, may be empty then). The diffusers variant clamps x̂₀ when s.clip_sample.

@@ -52,7 +52,7 @@ class GaussianPolicy final : public Policy {
   std::vector<float> net_actions_;  // (n x act_dim)
 };
 
-/// Autoregressive discretised policy (579 PolicyAutoRegressiveModel, ALGORITHMS §5): per action
+/// Autoregressive discretised policy (579 PolicyAutoRegressiveModel, docs/algorithms.md §5): per action
 /// dimension j a separate "trunks.j" = mlp(obs_dim + j, hidden, bins, depth) gives the logits of
 /// p(a_j | s, v_0 … v_{j−1}); the previous dimensions enter as continuous scalars after the state.
 /// Sampling draws dimension by dimension and feeds the sampled bucket centre forward; log_prob and

@@ -11,7 +11,7 @@ import mimic.dist;
 export namespace mimic::policies {
 
 /// The policy classes: deterministic MLP trained by MSE (571 BCPolicy), diagonal Gaussian MLP with a
-/// state-dependent log-std (579 PolicyGaussian, 571 RLPolicy), autoregressive discretised (579 §5),
+/// state-dependent log-std (579 PolicyGaussian, 571 RLPolicy), autoregressive discretised (579, docs/algorithms.md §5),
 /// and the diffusion policy behind the Policy interface (DiffusionActor; built from a DiffusionSpec,
 /// never by make_policy, and trained by mimic.learners.diffusion, not by loss_backward).
 enum class PolicyKind { mlp, gaussian, autoregressive, diffusion };

@@ -25,7 +25,7 @@ core::Expected<void> validate(const UnetConfig& c) {
 }
 
 std::int64_t unet_param_count(const UnetConfig& c) {
-  // Each term is written from §6.3 directly: Conv1d(i, o, k) = o·i·k + o, Linear(i, o) = o·i + o,
+  // Each term is written from docs/algorithms.md §6.3 directly: Conv1d(i, o, k) = o·i·k + o, Linear(i, o) = o·i + o,
   // GroupNorm(o) = 2o, ConvTranspose1d(i, o, k) = i·o·k + o.
   using I = std::int64_t;
   const I e = c.embed_dim, k = c.kernel, cond = e + c.global_cond_dim;

@@ -9,7 +9,7 @@ export module mimic.policies:unet;
 import mimic.core;
 import mimic.nn;
 
-// ConditionalUnet1D (ALGORITHMS §6.3) as one ParamSet under the reference state_dict names, and a
+// ConditionalUnet1D (docs/algorithms.md §6.3) as one ParamSet under the reference state_dict names, and a
 // compute graph (UnetGraphT) that runs it forward and backward with preallocated buffers.
 // Activations are kept channels-last, (batch, length, channels), so the network's input and output
 // (B, T_p, A) need no transpose and a convolution is one GEMM over an im2col matrix.
@@ -28,7 +28,7 @@ struct UnetConfig {
 /// Checks a config (positive sizes, E even, every width divisible by groups, ≥ 2 levels).
 core::Expected<void> validate(const UnetConfig& config);
 
-/// The reference parameter count, computed from the formula of §6.3 (not from a ParamSet).
+/// The reference parameter count, computed from the formula of docs/algorithms.md §6.3 (not from a ParamSet).
 std::int64_t unet_param_count(const UnetConfig& config);
 
 /// Offsets of one layer's weight and bias in the parameter slab.

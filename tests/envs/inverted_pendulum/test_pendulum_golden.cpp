@@ -60,7 +60,7 @@ TEST(PendulumGolden, SaturatingSineRun) { EXPECT_LE(replay("pendulum_sine.csv", 
 TEST(PendulumGolden, FeedbackRunSurvives200Steps) { EXPECT_LE(replay("pendulum_feedback.csv", true), 1e-8); }
 
 TEST(PendulumGolden, SliderLimitBehavesLikeMuJoCo) {
-  // ENVS.md §3.4: a = +3 from rest: x first exceeds 1 at step 8, peaks at 1.07007 m and rests
+  // docs/environments.md §3.4: a = +3 from rest: x first exceeds 1 at step 8, peaks at 1.07007 m and rests
   // at 1.00201 m; the hinge rests at -1.57319 rad against its 90 degree limit.
   auto env = ip::make_inverted_pendulum(1000, ip::Version::v4);
   auto d = env->make_data(1);

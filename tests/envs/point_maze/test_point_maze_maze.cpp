@@ -151,7 +151,7 @@ TEST(PointMazeMaze, WallLoopsTraceEveryFaceOnceInsetIntoTheWall) {
   EXPECT_EQ(pm::wall_loops(pm::MazeMap::builtin(pm::MazeId::umaze), kInset).size(), 1u);
 }
 
-// ENVS.md §5.3 (both planners agree).
+// docs/environments.md §5.3 (both planners agree).
 TEST(PointMazePlanner, GoldenPaths) {
   auto path = [](pm::MazeId id, pm::Cell s, pm::Cell g) {
     pm::QIterationPlanner p(pm::MazeMap::builtin(id));

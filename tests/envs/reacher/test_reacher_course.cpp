@@ -78,7 +78,7 @@ TEST(ReacherCourse, MlpReproducesTheRecordedActions) {
     for (int k = 0; k < 2; ++k) worst = std::max(worst, std::abs(a[k] - act->values[t * 2 + k]));
   }
   std::printf("course MLP vs the 250 recorded actions: max |da| = %.3g\n", worst);
-  EXPECT_LE(worst, 1e-6);  // ENVS.md §5.5: 6e-8 (the recorded actions are float32)
+  EXPECT_LE(worst, 1e-6);  // docs/environments.md §5.5: 6e-8 (the recorded actions are float32)
 }
 
 TEST(ReacherCourse, RecordedEpisodesReplayWithLegacyInertia) {

@@ -84,7 +84,7 @@ TEST(ReacherGolden, JointLimitRunBeforeContactMatchesMuJoCo) {
 TEST(ReacherGolden, JointLimitRunMatchesMuJoCo222SoftConstraint) {
   // Beyond the qualitative requirement: the soft limit follows MuJoCo 2.2.2's reference
   // acceleration and regulariser, so the whole limit phase matches the golden run too (later
-  // MuJoCo versions differ here, ENVS.md §1.2).
+  // MuJoCo versions differ here, docs/environments.md §1.2).
   expect_within(replay("reacher_C_joint_limit.csv", 0.1, 0.1), 1e-8);
 }
 

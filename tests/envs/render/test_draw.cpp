@@ -117,7 +117,7 @@ TEST(Renderer, MazeWallsBallAndGoal) {
   reg::EnvInfo info;
   info.family = reg::EnvFamily::point_maze;
   info.goal_offset = 0;
-  // U_MAZE (ENVS.md §4.3).
+  // U_MAZE (docs/environments.md §4.3).
   const char* rows[] = {"#####", "#...#", "###.#", "#...#", "#####"};
   info.maze.rows = info.maze.cols = 5;
   for (const char* row : rows) {

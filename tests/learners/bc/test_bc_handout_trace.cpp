@@ -1,4 +1,4 @@
-// Golden check of the 579 Gaussian BC step (ALGORITHMS §3, §9): started from PyTorch's seed-0
+// Golden check of the 579 Gaussian BC step (docs/algorithms.md §3, §9): started from PyTorch's seed-0
 // initialisation and fed the batches the handout's loop drew, mimic's GaussianPolicy + Adam 1e-4
 // must print the handout's own epochs 0-9 (1.82484010, 1.75394077, ... 0.96061741) and follow
 // PyTorch step by step. bc579_handout_trace.npz (PROVENANCE.md) holds the initial weights, the
@@ -23,7 +23,7 @@ namespace ck = mimic::checkpoint;
 namespace {
 constexpr int kBatch = 32;
 constexpr int kBatchesPerEpoch = 7;  // 250 // 32
-// ALGORITHMS §9, 579 BC Gaussian Reacher, epochs 0-9 as printed by the handout ('%.8f').
+// docs/algorithms.md §9, 579 BC Gaussian Reacher, epochs 0-9 as printed by the handout ('%.8f').
 constexpr double kHandout[10] = {1.82484010, 1.75394077, 1.67324485, 1.58506186, 1.47073979,
                                  1.37155325, 1.31822487, 1.22702936, 1.06962404, 0.96061741};
 

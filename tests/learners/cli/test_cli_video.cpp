@@ -1,6 +1,6 @@
 // `--video [N]`: the first N episodes of the final evaluation filmed under runs/NAME/videos/ (checked
 // with ffprobe: H.264, one frame per reset and step, the env's size), the same episodes the `test k`
-// lines report; and `--preset handout` of `mimic main --task dagger` resolving to ALGORITHMS §4.2.
+// lines report; and `--preset handout` of `mimic main --task dagger` resolving to docs/algorithms.md §4.2.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -89,7 +89,7 @@ TEST(CliVideo, BadCountIsExitTwoBeforeAnythingIsWritten) {
 }
 
 TEST(CliPreset, HandoutDaggerResolvesToAlgorithmsFourTwo) {
-  // ALGORITHMS §4.2: BCPolicy(11, 2, hidden 1000, depth 3); Adam lr 1e-3; 10 iterations x 400 epochs of
+  // docs/algorithms.md §4.2: BCPolicy(11, 2, hidden 1000, depth 3); Adam lr 1e-3; 10 iterations x 400 epochs of
   // batches of 32 (5 demonstrations of 50 steps: 250 // 32 = 7 batches in the first); MSE; 10
   // deterministic rollouts of 50 steps per iteration; evaluation deterministic over 100 episodes.
   const auto r = run_mimic::run({"main", "--task", "dagger", "--preset", "handout", "--help-config"});

@@ -17,7 +17,7 @@ namespace {
 
 Config resolved(const RunPlan& plan) { return make_algo_config(plan.algo, plan.defaults); }
 
-// The expected values are written out from ALGORITHMS.md (§2.1, §3, §4.1, §4.2, §5, §7, §8.1, §8.2)
+// The expected values are written out from docs/algorithms.md (§2.1, §3, §4.1, §4.2, §5, §7, §8.1, §8.2)
 // rather than from the alias table, so a typo in the table fails here.
 void expect_values(const Config& c, const std::map<std::string, std::string>& want) {
   for (const auto& [key, value] : want) {

@@ -1,5 +1,5 @@
 // RolloutOptions::expert_carry_over: the course's never-reset WaypointController across
-// demonstration episodes (ENVS.md §5.4, §6 item 17; ALGORITHMS.md §10 item 1).
+// demonstration episodes (docs/environments.md §5.4, §6 item 17; docs/algorithms.md §10 item 1).
 #include <gtest/gtest.h>
 
 #include <algorithm>

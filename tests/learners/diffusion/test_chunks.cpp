@@ -8,7 +8,7 @@ import mimic.core;
 import mimic.policies;
 import mimic.learners.diffusion;
 
-// Windowing (ALGORITHMS §6.5) on episodes whose values encode their time index, so every window
+// Windowing (docs/algorithms.md §6.5) on episodes whose values encode their time index, so every window
 // position can be checked against the index rule it must follow.
 using namespace mimic;
 namespace ld = mimic::learners::diffusion;

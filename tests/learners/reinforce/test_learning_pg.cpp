@@ -2,7 +2,7 @@
 #include "../common/run_mimic.h"
 
 // KNOWN GAP (disabled so CI stays green; run with --gtest_also_run_disabled_tests). The loop is
-// PyTorch's to float32 rounding (test_pg_torch_replay) and the env matches the ENVS.md closed form
+// PyTorch's to float32 rounding (test_pg_torch_replay) and the env matches the docs/environments.md §3.2 closed form
 // with MuJoCo's soft limits to 8e-15 per step, yet seeds 0-2 give success 0.56, 0.89, 0.54 and
 // average reward 184.27, 196.64, 184.58 (means 0.66 / 188.5). mimic seeds 0-4: 0.75 +- 0.18 /
 // 191.3 +- 6.8; seeds 0-14: 0.82 +- 0.15 / 194.4 +- 5.3. The same loop in PyTorch on the same env
@@ -18,7 +18,7 @@ TEST(LearningReinforce, DISABLED_Task571PolicyGradient) {
 
 // The same alias with the returns scaled as the 571 skeleton's hint is written,
 // `return - return.mean()/(return.std() + EPS)` (the division binds first, so the returns stay raw
-// up to a small shift), instead of ALGORITHMS §7's standardisation. With it the loop reaches the
+// up to a small shift), instead of docs/algorithms.md §7's standardisation. With it the loop reaches the
 // handout's 0.9 / 190 here: mimic seeds 0-2 give 0.94, 0.95, 0.89 / 198.94, 198.78, 198.24 (mean
 // 0.93 / 198.7; seeds 0-4: 0.92 +- 0.04 / 198.2 +- 1.6); PyTorch with the same formula 0.94 +- 0.09
 // over seeds 0-9 (measured 2026-12-13). The guard below keeps REINFORCE's learning under test in CI

@@ -1,4 +1,4 @@
-// Golden check of the 571 REINFORCE loop (ALGORITHMS §7): five iterations of mimic's
+// Golden check of the 571 REINFORCE loop (docs/algorithms.md §7): five iterations of mimic's
 // train_reinforce on inverted-pendulum-v4 (100 trajectories of <= 200 steps, returns-to-go,
 // population-std normalisation, 5 epochs of N // 64 baseline minibatches, the updated baseline,
 // one Adam step on −mean(log π·(G − b))) must end on the weights PyTorch reaches when it replays

@@ -125,7 +125,7 @@ TEST(Npz, ReadsTheCourseReacherData) {
   EXPECT_EQ(act->dtype, DType::f32);
   EXPECT_EQ(act->shape, (std::vector<std::int64_t>{5, 50, 2}));
   EXPECT_EQ(rew->shape, (std::vector<std::int64_t>{5, 50}));
-  // Facts from DATA_FORMATS.md §1.3: per-trajectory returns and the first target.
+  // Facts from docs/data_formats.md §1.3: per-trajectory returns and the first target.
   const std::vector<double> returns = {-1.769, -3.020, -4.916, -3.788, -1.552};
   const auto r = rew->to_f64();
   for (int e = 0; e < 5; ++e) {

@@ -35,7 +35,7 @@ TEST(NpzDataset, CourseReacherDataLoadsPerStep) {
     EXPECT_EQ(e.n_steps(), 50);
     EXPECT_EQ(e.truncations.back(), 1);  // the time limit
   }
-  // DATA_FORMATS.md §1.3: returns −1.769, −3.020, −4.916, −3.788, −1.552 (mean −3.009).
+  // docs/data_formats.md §1.3: returns −1.769, −3.020, −4.916, −3.788, −1.552 (mean −3.009).
   const auto s = mimic::data::compute_stats(*d);
   EXPECT_NEAR(s.return_mean, -3.009, 1e-3);
   EXPECT_NEAR(s.return_min, -4.916, 1e-3);

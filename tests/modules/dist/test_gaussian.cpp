@@ -11,7 +11,7 @@ namespace {
 
 using mimic::dist::GaussianConfig;
 
-// Reference from ALGORITHMS §1.5 and §3 in double: σ = exp(clamp(ls)) + ε.
+// Reference from docs/algorithms.md §1.5 and §3 in double: σ = exp(clamp(ls)) + ε.
 double ref_nll(const std::vector<double>& out, const std::vector<double>& a, int B, int A, const GaussianConfig& c) {
   double total = 0;
   for (int b = 0; b < B; ++b)

@@ -123,7 +123,7 @@ TEST(Init, ConvBoundsUseTheRightFanIn) {
 }
 
 TEST(Mlp, NamesAndParameterCountsMatchTheReferenceTable) {
-  // ALGORITHMS §1.1: 579 PolicyGaussian Reacher mlp(11, 128, 4, 2) has 18,564 parameters.
+  // docs/algorithms.md §1.1: 579 PolicyGaussian Reacher mlp(11, 128, 4, 2) has 18,564 parameters.
   ParamSet ps;
   const auto m = mimic::nn::add_mlp(ps, "trunk", {.in = 11, .hidden = 128, .out = 4, .depth = 2});
   EXPECT_EQ(ps.num_elements(), 18564u);

@@ -10,7 +10,7 @@ namespace {
 
 using mimic::optim::Optimizer;
 
-// Hand replay of torch.optim.Adam / AdamW in double, written from ALGORITHMS §1.3 (not from the
+// Hand replay of torch.optim.Adam / AdamW in double, written from docs/algorithms.md §1.3 (not from the
 // implementation): g ← g + wd·p (Adam), p ← p(1 − lr·wd) (AdamW), m, v, bias-corrected step.
 struct AdamRef {
   double lr, b1 = 0.9, b2 = 0.999, eps = 1e-8, wd;

@@ -29,7 +29,7 @@ PolicySpec ar_spec() {
 
 TEST(Autoregressive, BoundsAndBucketsFollowTheReference) {
   PolicySpec s = ar_spec();
-  // The course Reacher data's action range (DATA_FORMATS §1.3) gives the documented bounds.
+  // The course Reacher data's action range (docs/data_formats.md §1.3) gives the documented bounds.
   std::vector<float> actions = {-0.384834f, -0.306096f, 0.398523f, 0.261071f};
   policies::fit_bounds(s, actions, 0.1f);
   EXPECT_NEAR(s.low[0], -0.484834f, 1e-6);

@@ -8,7 +8,7 @@
 import mimic.core;
 import mimic.policies;
 
-// Every expected value below is computed here from the formulas of ALGORITHMS §6.2 in long
+// Every expected value below is computed here from the formulas of docs/algorithms.md §6.2 in long
 // double, independently of the scheduler's own tables.
 using namespace mimic;
 using policies::BetaSchedule;

@@ -88,7 +88,7 @@ TEST(Policies, ParameterNamesAndCountsMatchTheHandouts) {
   g.obs_dim = 11;
   g.act_dim = 2;
   auto p = build(g);
-  EXPECT_EQ(p->params().num_elements(), 18564u);  // ALGORITHMS §1.1, 579 PolicyGaussian Reacher
+  EXPECT_EQ(p->params().num_elements(), 18564u);  // docs/algorithms.md §1.1, 579 PolicyGaussian Reacher
   ASSERT_TRUE(p->params().find("trunk.4.bias"));
   PolicySpec m = g;
   m.kind = PolicyKind::mlp;

@@ -174,7 +174,7 @@ TEST(Unet, ReferenceParameterCounts) {
             static_cast<std::size_t>(policies::unet_param_count(bench)));
 }
 
-// The course's network (ALGORITHMS §6.3: [256, 512, 1024], embedding 256): 65,439,234 parameters,
+// The course's network (docs/algorithms.md §6.3: [256, 512, 1024], embedding 256): 65,439,234 parameters,
 // built in one slab allocation (ParamSet::reserve; the slab used to be reallocated on every add,
 // which took two minutes here). The formula count must agree as well.
 TEST(Unet, CourseNetworkBuilds) {

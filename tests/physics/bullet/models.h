@@ -1,6 +1,6 @@
 // Chain descriptions of the Reacher arm and the InvertedPendulum cart-pole, written from the
-// constants of ENVS.md (MuJoCo 2.2.2's compiled values), and their closed-form dynamics
-// (ENVS.md §2.2, §3.2), the oracles the Bullet chain is checked against.
+// constants of docs/environments.md §2.1, §3.1 (MuJoCo 2.2.2's compiled values), and their closed-form dynamics
+// (docs/environments.md §2.2, §3.2), the oracles the Bullet chain is checked against.
 #pragma once
 #include <cmath>
 

@@ -28,7 +28,7 @@ bt::ArticulationDesc reacher_articulation() {
   return d;
 }
 
-// Closed-form Reacher acceleration (ENVS.md §2.2).
+// Closed-form Reacher acceleration (docs/environments.md §2.2).
 void closed_acc(const double q[2], const double v[2], const double u[2], double a[2]) {
   double m[4], c[2];
   testmodels::reacher_closed_form(q[1], v[0], v[1], m, c);

@@ -47,8 +47,8 @@ TEST(Combine, MergesMassComAndParallelAxisInertia) {
       testmodels::kLinkMass, {0.05, 0, 0}, {testmodels::kLinkIxx, testmodels::kLinkIzz, testmodels::kLinkIzz}};
   const bt::Body tip{testmodels::kTipMass, {0.11, 0, 0}, {testmodels::kTipI, testmodels::kTipI, testmodels::kTipI}};
   const bt::Body b = bt::combine(link, tip);
-  EXPECT_NEAR(b.mass, 0.039793506945470715, 1e-17);                                        // m2 of ENVS.md §2.2
-  EXPECT_NEAR(b.mass * b.com[0], 0.0022410027595607192, 1e-17);                            // s2
+  EXPECT_NEAR(b.mass, 0.039793506945470715, 1e-17);              // m2 of docs/environments.md §2.2
+  EXPECT_NEAR(b.mass * b.com[0], 0.0022410027595607192, 1e-17);  // s2
   EXPECT_NEAR(b.inertia[2] + b.mass * b.com[0] * b.com[0], 1.7903936532808232e-4, 1e-17);  // I2 about joint1
 }
 
