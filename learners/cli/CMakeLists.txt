@@ -91,7 +91,7 @@ endforeach()
 list(REMOVE_DUPLICATES _cmd_libs)
 
 add_executable(mimic main.cpp ${_cmd_sources})
-target_compile_options(mimic PRIVATE ${MIMIC_WARNINGS})
+target_compile_options(mimic PRIVATE ${MIMIC_WARNINGS} ${MIMIC_ISA_FLAGS})
 target_link_libraries(mimic PRIVATE ${_cmd_libs})
 if(TARGET CLI11::CLI11)
   target_link_libraries(mimic PRIVATE CLI11::CLI11)
