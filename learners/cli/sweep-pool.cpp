@@ -6,6 +6,7 @@
 #include <sched.h>
 #include <signal.h>
 #include <sys/prctl.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -101,7 +102,8 @@ bool run_cells(std::vector<Cell>& cells, int jobs, const std::vector<Param>& par
     }
     if (running.empty()) break;
     int st = 0;
-    const pid_t pid = ::waitpid(-1, &st, 0);
+    struct rusage usage{};
+    const pid_t pid = ::wait4(-1, &st, 0, &usage);
     if (pid < 0) {
       if (errno == EINTR) continue;
       break;
@@ -110,13 +112,22 @@ bool run_cells(std::vector<Cell>& cells, int jobs, const std::vector<Param>& par
     if (it == running.end()) continue;
     Cell& c = cells[it->second.first];
     c.seconds = std::chrono::duration<double>(Clock::now() - it->second.second).count();
+    // The child's own CPU time (user + system): what the run costs on one core, whatever else the
+    // machine is doing; kept beside the run so a reused cell reports it too.
+    c.cpu_seconds = static_cast<double>(usage.ru_utime.tv_sec + usage.ru_stime.tv_sec) +
+                    1e-6 * static_cast<double>(usage.ru_utime.tv_usec + usage.ru_stime.tv_usec);
+    {
+      std::ofstream times(c.dir + "/" + kTimesFile);
+      times.precision(17);  // read back exactly, so a reused cell's CSV row is the same
+      times << "wall_seconds " << c.seconds << "\ncpu_seconds " << c.cpu_seconds << "\n";
+    }
     c.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
     running.erase(it);
     ++done;
     const std::string label = cell_label(params, c.values) + " seed " + std::to_string(c.seed);
     if (c.status == 0 && read_cell_result(c)) {
-      std::fprintf(stderr, "sweep [%zu/%zu] %s: success rate %.3g (%.1f s)\n", done, cells.size(), label.c_str(),
-                   c.success_rate, c.seconds);
+      std::fprintf(stderr, "sweep [%zu/%zu] %s: success rate %.3g (%.1f s, %.1f CPU s)\n", done, cells.size(),
+                   label.c_str(), c.success_rate, c.seconds, c.cpu_seconds);
     } else {
       const std::string why = last_line(c.dir + "/stderr.txt");
       std::fprintf(stderr, "sweep [%zu/%zu] %s: FAILED (%s) %s\n", done, cells.size(), label.c_str(),

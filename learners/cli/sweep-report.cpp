@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <fstream>
 #include <map>
 #include <string>
 #include <vector>
@@ -116,6 +117,13 @@ bool read_cell_result(Cell& cell) {
   cell.avg_reward_success = f.avg_reward_success;
   cell.avg_reward_all = f.avg_reward_all;
   cell.episodes = f.episodes;
+  std::ifstream times(cell.dir + "/" + kTimesFile);
+  std::string key;
+  double value = 0.0;
+  while (times >> key >> value) {
+    if (key == "wall_seconds") cell.seconds = value;
+    if (key == "cpu_seconds") cell.cpu_seconds = value;
+  }
   cell.ok = std::isfinite(cell.success_rate);
   return cell.ok;
 }
@@ -125,7 +133,9 @@ int write_report(const std::string& out, const std::vector<Param>& params, const
   // Per-cell CSV.
   std::string csv;
   for (const auto& p : params) csv += csv_cell(p.key) + ",";
-  csv += "seed,status,success_rate,wilson_low,wilson_high,avg_reward_success,avg_reward_all,episodes,seconds,run\n";
+  csv +=
+      "seed,status,success_rate,wilson_low,wilson_high,avg_reward_success,avg_reward_all,episodes,seconds,cpu_seconds,"
+      "run\n";
   for (const auto& c : cells) {
     for (const auto& v : c.values) csv += csv_cell(v) + ",";
     csv += std::to_string(c.seed) + "," + (c.ok ? (c.reused ? "reused" : "ok") : "failed") + ",";
@@ -135,8 +145,8 @@ int write_report(const std::string& out, const std::vector<Param>& params, const
     } else {
       csv += ",,,,,";
     }
-    char secs[32];
-    std::snprintf(secs, sizeof secs, "%.2f", c.seconds);
+    char secs[64];
+    std::snprintf(secs, sizeof secs, "%.2f,%.2f", c.seconds, c.cpu_seconds);
     csv += std::string(",") + secs + "," + csv_cell(c.dir) + "\n";
   }
   if (auto ok = cli::write_text_atomic(out + "/sweep.csv", csv); !ok) return cli::report(ok.error());
@@ -233,14 +243,17 @@ int write_report(const std::string& out, const std::vector<Param>& params, const
   if (auto ok = plot::write_png(out + "/sweep.png", fig); !ok) return cli::report(ok.error());
 
   // The table.
-  std::printf("%-28s %5s  %-12s %-18s %s\n", "setting", "seeds", "success mean", "95% interval", "avg reward (all)");
+  std::printf("%-28s %5s  %-12s %-18s %-16s %s\n", "setting", "seeds", "success mean", "95% interval",
+              "avg reward (all)", "max CPU s/run");
   for (const auto& g : groups) {
     const int n = static_cast<int>(g.cells.size());
     char iv[64] = "-";
     if (n > 0) std::snprintf(iv, sizeof iv, "[%.3f, %.3f]", g.low, g.high);
-    std::printf("%-28s %5d  %-12s %-18s %s\n", cell_label(params, g.values).c_str(), n,
+    double cpu = 0.0;
+    for (const Cell* c : g.cells) cpu = std::max(cpu, c->cpu_seconds);
+    std::printf("%-28s %5d  %-12s %-18s %-16s %.1f\n", cell_label(params, g.values).c_str(), n,
                 n > 0 ? num(std::round(g.mean * 1e4) / 1e4).c_str() : "-", iv,
-                n > 0 ? num(std::round(g.reward * 1e3) / 1e3).c_str() : "-");
+                n > 0 ? num(std::round(g.reward * 1e3) / 1e3).c_str() : "-", cpu);
   }
   std::printf("wrote %s/sweep.csv, %s/summary.csv, %s/sweep.png\n", out.c_str(), out.c_str(), out.c_str());
   return 0;

@@ -22,10 +22,11 @@ struct Cell {
   std::string dir;                // its run folder OUT/cells/<key>=<v>…/seed-<s>
   std::vector<std::string> argv;  // the full child command line (argv[0] = the mimic binary)
   // Filled in when it has run:
-  bool reused = false;  // an identical earlier run was found and kept
-  int status = -1;      // exit status (-1: killed by a signal / not started)
-  double seconds = 0.0;
-  bool ok = false;  // exit 0 and an eval.json was read
+  bool reused = false;       // an identical earlier run was found and kept
+  int status = -1;           // exit status (-1: killed by a signal / not started)
+  double seconds = 0.0;      // wall time of its process
+  double cpu_seconds = 0.0;  // user + system CPU time of its process (time on one core)
+  bool ok = false;           // exit 0 and an eval.json was read
   double success_rate = 0.0;
   double wilson_low = 0.0, wilson_high = 0.0;
   double avg_reward_success = 0.0, avg_reward_all = 0.0;
@@ -37,7 +38,11 @@ struct Cell {
 // Progress lines go to stderr. Returns false when a child could not be started at all.
 bool run_cells(std::vector<Cell>& cells, int jobs, const std::vector<Param>& params);
 
-// Reads a finished cell's eval.json into it; false (with ok = false) when absent or unreadable.
+// The file in a cell's folder holding its process's wall and CPU seconds ("wall_seconds X\ncpu_seconds Y").
+inline constexpr const char* kTimesFile = "times.txt";
+
+// Reads a finished cell's eval.json (and times.txt, when present) into it; false (with ok = false)
+// when eval.json is absent or unreadable.
 bool read_cell_result(Cell& cell);
 
 // "k1=v1, k2=v2" for progress lines and tables.

@@ -32,6 +32,7 @@ TEST(CliSweep, CellsAreBitwiseTheRunsAloneAndRerunsReuseThem) {
   const std::string csv = extras::slurp(out / "sweep.csv");
   EXPECT_EQ(count_lines(csv), 5) << csv;  // header + 2 values x 2 seeds
   EXPECT_EQ(csv.rfind("num_epochs,seed,status,success_rate", 0), 0u) << csv;
+  EXPECT_NE(csv.find(",episodes,seconds,cpu_seconds,run\n"), std::string::npos) << csv;
   const std::string summary = extras::slurp(out / "summary.csv");
   EXPECT_EQ(count_lines(summary), 3) << summary;
   EXPECT_NE(summary.find("student-t over seeds"), std::string::npos);
@@ -54,12 +55,23 @@ TEST(CliSweep, CellsAreBitwiseTheRunsAloneAndRerunsReuseThem) {
   EXPECT_FALSE(extras::slurp(out / "cells" / "num_epochs=3" / "seed-0" / "final.ckpt") ==
                extras::slurp(alone / "final.ckpt"));
 
-  // The same command again reuses all four cells and rewrites the same CSV rows.
+  // Each cell's process times sit beside its run, so a reused cell keeps them.
+  const std::string times = extras::slurp(cell / "times.txt");
+  EXPECT_EQ(times.rfind("wall_seconds ", 0), 0u) << times;
+  EXPECT_NE(times.find("\ncpu_seconds "), std::string::npos) << times;
+
+  // The same command again reuses all four cells and rewrites the same CSV rows (with the times).
   r = run_mimic::run(sweep_args(out));
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_NE(r.err.find("4 reused"), std::string::npos) << r.err;
   const std::string again = extras::slurp(out / "summary.csv");
   EXPECT_EQ(again, summary);
+  std::string rerun = extras::slurp(out / "sweep.csv"), first = csv;
+  for (auto* text : {&rerun, &first}) {
+    for (auto at = text->find(",ok,"); at != std::string::npos; at = text->find(",ok,"))
+      text->replace(at, 4, ",reused,");
+  }
+  EXPECT_EQ(rerun, first);
 }
 
 TEST(CliSweep, BadInputFailsBeforeAnythingRuns) {
