@@ -14,25 +14,21 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 include(MimicIsa)
 include(MimicModule)
+include(MimicLayers)
 include(MimicDependencies)
 
 enable_testing()
 
-# Layers, lowest first. A folder joins the build as soon as it has a CMakeLists.txt, so the
-# workspace grows without anyone editing this list for every module.
-set(MIMIC_LAYERS
-  modules/core modules/tensor modules/autodiff modules/nn modules/optim modules/dist
-  modules/checkpoint modules/data modules/policies
-  physics/bullet physics/box2d
-  envs/api envs/reacher envs/inverted_pendulum envs/point_maze envs/registry
-  envs/render
-  learners/common learners/bc learners/dagger learners/reinforce learners/diffusion learners/plot learners/resume learners/cli
-  bench)
+# Layers, lowest first: every modules/*, physics/*, envs/* and learners/* folder with a
+# CMakeLists.txt joins, ordered by the modules it names and imports (cmake/MimicLayers.cmake), so
+# adding a module or an env is adding its folder; nobody edits a list here.
+mimic_discover_layers(MIMIC_LAYERS)
 foreach(layer IN LISTS MIMIC_LAYERS)
-  if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${layer}/CMakeLists.txt")
-    add_subdirectory(${layer})
-  endif()
+  add_subdirectory(${layer})
 endforeach()
+if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/bench/CMakeLists.txt")
+  add_subdirectory(bench)
+endif()
 
 add_subdirectory(tests)
 

@@ -3,6 +3,8 @@
 # and envs/ include Bullet or Box2D headers, and no learner imports the CLI library; then the
 # include-before-import rule (scripts/check_include_order.py) and that every citation of docs/ resolves
 # (scripts/check_doc_refs.py). Also prints a per-module line count.
+# No learner imports or links a concrete env: learners see envs only through the env API
+# (mimic.envs.api), the registry (names, factories, an env's hooks) and the renderer.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 status=0
@@ -24,6 +26,20 @@ bad=$(grep -rnE '^\s*(export\s+)?import\s+mimic\.learners\.cli\b' learners --inc
   2>/dev/null | grep -v '^learners/cli/' || true)
 if [ -n "$bad" ]; then
   echo "layering: a learner imports the CLI library mimic.learners.cli:"; echo "$bad"; status=1
+fi
+# Every envs/* module other than api, registry and render is a concrete env.
+kEnvFacades='api|registry|render'
+bad=$( (grep -rnE '^\s*(export\s+)?import\s+mimic\.envs\.[a-z0-9_]+' learners --include='*.cpp' --include='*.cppm' \
+          --include='*.h' 2>/dev/null || true;
+        grep -rnE '^[^#]*mimic[._]envs[._][a-z0-9_]+' learners --include=CMakeLists.txt 2>/dev/null || true) |
+  while IFS= read -r hit; do
+    for m in $(grep -oE 'mimic[._]envs[._][a-z0-9_]+' <<<"${hit#*:*:}"); do
+      [[ "$m" =~ ^mimic[._]envs[._]($kEnvFacades)$ ]] || echo "$hit"
+    done
+  done | sort -u)
+if [ -n "$bad" ]; then
+  echo "layering: a learner imports or links a concrete env (reach it through mimic.envs.registry and its hooks):"
+  echo "$bad"; status=1
 fi
 [ $status -eq 0 ] && echo "layering: ok"
 python3 scripts/check_include_order.py || status=1

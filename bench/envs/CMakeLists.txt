@@ -1,16 +1,23 @@
-# env_bench: the env_step/<env>/<n_envs> benchmarks of every environment in one binary.
-# To add an environment, append its source file and its module to these two lists.
-set(MIMIC_ENV_BENCH_SOURCES
-  env_bench_main.cpp
-  bench_reacher.cpp
-  bench_inverted_pendulum.cpp
-  bench_point_maze.cpp
-)
-set(MIMIC_ENV_BENCH_DEPS
-  mimic.core
-  mimic.envs.api
-  mimic.envs.reacher
-  mimic.envs.inverted_pendulum
-  mimic.envs.point_maze
-)
-mimic_bench(NAME env_bench SOURCES ${MIMIC_ENV_BENCH_SOURCES} DEPS ${MIMIC_ENV_BENCH_DEPS})
+# env_bench: the env_step/<env>/<n_envs> benchmarks of every environment in one binary. Each
+# bench_<env>.cpp registers its own benchmarks; it joins, with the modules it imports, once those
+# modules are built, so adding an env's benchmark is adding its file.
+file(GLOB _env_bench_files CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/bench_*.cpp")
+list(SORT _env_bench_files)
+set(_env_bench_sources env_bench_main.cpp)
+set(_env_bench_deps mimic.core mimic.envs.api)
+foreach(file IN LISTS _env_bench_files)
+  mimic_imported_modules(_imports "${file}")
+  set(_ok TRUE)
+  foreach(module IN LISTS _imports)
+    string(REPLACE "." "_" _target "${module}")
+    if(NOT TARGET ${_target})
+      set(_ok FALSE)
+    endif()
+  endforeach()
+  if(_ok)
+    list(APPEND _env_bench_sources "${file}")
+    list(APPEND _env_bench_deps ${_imports})
+  endif()
+endforeach()
+list(REMOVE_DUPLICATES _env_bench_deps)
+mimic_bench(NAME env_bench SOURCES ${_env_bench_sources} DEPS ${_env_bench_deps})

@@ -3,4 +3,5 @@ mimic_module(NAME mimic.envs.point_maze
              point_maze-experts.cppm point_maze-scratch.cppm
   SOURCES point_maze-maze.cpp point_maze-env.cpp point_maze-step.cpp point_maze-scratch.cpp
           point_maze-planner.cpp point_maze-waypoint.cpp point_maze-course.cpp
-  DEPS mimic.core mimic.envs.api mimic.physics.box2d)
+  DEPS mimic.core mimic.envs.api mimic.physics.box2d
+  REGISTER point_maze-register.cpp)

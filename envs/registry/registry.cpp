@@ -11,28 +11,24 @@ module;
 #include <utility>
 #include <vector>
 module mimic.envs.registry;
-import :entries;
 import mimic.core;
 import mimic.envs.api;
 
 namespace mimic::envs::registry {
 namespace {
 
-const std::vector<Entry>& table() {
-  static const std::vector<Entry> entries = [] {
-    std::vector<Entry> t;
-#ifdef MIMIC_HAVE_ENVS_REACHER
-    add_reacher_entries(t);
-#endif
-#ifdef MIMIC_HAVE_ENVS_INVERTED_PENDULUM
-    add_inverted_pendulum_entries(t);
-#endif
-#ifdef MIMIC_HAVE_ENVS_POINT_MAZE
-    add_point_maze_entries(t);
-#endif
-    return t;
-  }();
-  return entries;
+// One add_envs call: a module's names in its own order.
+struct Group {
+  std::string module;
+  int order = 0;
+  std::vector<Entry> entries;
+};
+
+// Construct on first use: registration units run during static initialisation, in an order the
+// linker chooses, possibly before this unit's own initialisers.
+std::vector<Group>& groups() {
+  static std::vector<Group> g;
+  return g;
 }
 
 std::string joined(const std::vector<std::string>& items) {
@@ -41,10 +37,17 @@ std::string joined(const std::vector<std::string>& items) {
   return out;
 }
 
-core::Expected<const Entry*> find(std::string_view name) {
-  for (const Entry& e : table()) {
-    if (e.info.name == name) return &e;
+const Entry* find_entry(std::string_view name) {
+  for (const Group& group : groups()) {
+    for (const Entry& e : group.entries) {
+      if (e.info.name == name) return &e;
+    }
   }
+  return nullptr;
+}
+
+core::Expected<const Entry*> find(std::string_view name) {
+  if (const Entry* e = find_entry(name)) return e;
   const std::vector<std::string> names = env_names();
   return core::make_error(
       core::ErrorCode::invalid_argument,
@@ -83,6 +86,32 @@ class NoisyExpert final : public Expert {
 
 }  // namespace
 
+bool add_envs(std::string_view module, int order, std::vector<Entry> entries) {
+  std::vector<Group>& g = groups();
+  for (const Entry& e : entries) {
+    for (const Group& other : g) {
+      for (const Entry& o : other.entries) {
+        if (o.info.name == e.info.name) {
+          core::fail("add_envs: env '" + e.info.name + "' is registered by both " + other.module + " and " +
+                     std::string(module));
+        }
+      }
+    }
+  }
+  Group group{std::string(module), order, std::move(entries)};
+  const auto at = std::find_if(g.begin(), g.end(), [&](const Group& other) {
+    return other.order > group.order || (other.order == group.order && other.module > group.module);
+  });
+  g.insert(at, std::move(group));
+  return true;
+}
+
+std::vector<std::string> registered_modules() {
+  std::vector<std::string> out;
+  for (const Group& group : groups()) out.push_back(group.module);
+  return out;
+}
+
 core::Expected<std::vector<std::pair<std::string, std::string>>> parse_params(const EnvInfo& info,
                                                                               const std::vector<std::string>& params) {
   std::vector<std::pair<std::string, std::string>> out;
@@ -120,7 +149,9 @@ core::Expected<double> param_double(const EnvInfo& info, const std::string& key,
 
 std::vector<std::string> env_names() {
   std::vector<std::string> names;
-  for (const Entry& e : table()) names.push_back(e.info.name);
+  for (const Group& group : groups()) {
+    for (const Entry& e : group.entries) names.push_back(e.info.name);
+  }
   return names;
 }
 

@@ -93,6 +93,8 @@ list(REMOVE_DUPLICATES _cmd_libs)
 add_executable(mimic main.cpp ${_cmd_sources})
 target_compile_options(mimic PRIVATE ${MIMIC_WARNINGS} ${MIMIC_ISA_FLAGS})
 target_link_libraries(mimic PRIVATE ${_cmd_libs})
+# Every env of the build (the registry's entries come from object files: see REGISTER).
+mimic_link_registered(mimic ${_cli_deps})
 if(TARGET CLI11::CLI11)
   target_link_libraries(mimic PRIVATE CLI11::CLI11)
 endif()

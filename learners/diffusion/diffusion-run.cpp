@@ -13,7 +13,6 @@ module mimic.learners.diffusion;
 import mimic.core;
 import mimic.envs.api;
 import mimic.envs.registry;
-import mimic.envs.point_maze;
 import mimic.learners.common;
 import mimic.policies;
 
@@ -23,6 +22,18 @@ namespace {
 
 double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// Route names of (T x obs_dim) trajectories from the env's own labeller (pointmaze-course's
+// corridors), reached through the registry so that this learner imports no concrete env;
+// "unknown" for an env without one.
+std::vector<std::string> routes_of(const envs::Env& env, const std::vector<std::vector<double>>& trajectories) {
+  const auto info = envs::registry::env_info(env.spec().name);
+  std::vector<std::string> out;
+  for (const auto& t : trajectories) {
+    out.push_back(info && info->route_label ? info->route_label(t, env.spec().obs_dim) : std::string("unknown"));
+  }
+  return out;
 }
 
 }  // namespace
@@ -62,19 +73,14 @@ std::vector<Demo> collect_demos(const envs::Env& env, envs::Expert& expert, int 
       traj[i].insert(traj[i].end(), o.begin(), o.end());
     }
   }
-  if (routes != nullptr) {
-    routes->clear();
-    for (const auto& t : traj)
-      routes->push_back(
-          std::string(envs::point_maze::course_route_name(envs::point_maze::classify_course_route(t, d))));
-  }
+  if (routes != nullptr) *routes = routes_of(env, traj);
   return demos;
 }
 
 EvalResult evaluate(const envs::Env& env, policies::DiffusionPolicy& policy, int episodes, std::uint64_t seed,
                     bool classify_routes, std::ostream* test_lines) {
   const auto& spec = env.spec();
-  const int d = spec.obs_dim, a = spec.act_dim;
+  const int a = spec.act_dim;
   EvalResult r;
   r.episodes = episodes;
   auto data = env.make_data(episodes);
@@ -127,10 +133,7 @@ EvalResult evaluate(const envs::Env& env, policies::DiffusionPolicy& policy, int
   r.success_rate = static_cast<double>(r.successes) / episodes;
   r.avg_reward_success = sum_s / std::max(r.successes, 1);
   r.avg_reward_all = sum_all / episodes;
-  if (classify_routes)
-    for (const auto& t : traj)
-      r.routes.push_back(
-          std::string(envs::point_maze::course_route_name(envs::point_maze::classify_course_route(t, d))));
+  if (classify_routes) r.routes = routes_of(env, traj);
   r.chunks = policy.chunks_sampled() - chunks0;
   r.network_calls = policy.network_calls() - calls0;
   return r;
@@ -151,9 +154,13 @@ core::Expected<RunResult> run(const RunOptions& o, std::ostream& out, std::ostre
   const bool is_course_maze = o.env == "pointmaze-course";
   envs::registry::ExpertOptions eo;
   eo.mode = o.expert_mode;
-  // Reacher demonstrations come from the course tanh-MLP expert, as for BC and DAgger (the
-  // registry's first mode is the analytic controller, whose torques saturate at ±1).
-  if (eo.mode.empty() && info && info->family == envs::registry::EnvFamily::reacher) eo.mode = "course-mlp";
+  // Demonstrations come from the course's expert network where the env has one (Reacher), as
+  // for BC and DAgger (Reacher's first mode is the analytic controller, whose torques saturate
+  // at ±1).
+  if (eo.mode.empty() && info &&
+      std::find(info->expert_modes.begin(), info->expert_modes.end(), "course-mlp") != info->expert_modes.end()) {
+    eo.mode = "course-mlp";
+  }
   auto expert = envs::registry::make_expert(o.env, eo);
   if (!expert) return expert.error();
   RunResult result;

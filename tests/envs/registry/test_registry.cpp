@@ -27,6 +27,37 @@ bool listed(const std::string& name) {
 
 }  // namespace
 
+// Self-registering units are what a linker drops first: every env module of the build that
+// declares REGISTER must have added its names to this binary, in the documented order.
+TEST(Registry, EveryRegisteringEnvModuleOfTheBuildReachedTheBinary) {
+  std::vector<std::string> expected;
+  const std::string list = MIMIC_REGISTERED_ENVS;
+  for (std::size_t at = 0; at < list.size();) {
+    const std::size_t comma = std::min(list.find(',', at), list.size());
+    expected.push_back(list.substr(at, comma - at));
+    at = comma + 1;
+  }
+  ASSERT_FALSE(expected.empty()) << "no env module declares REGISTER";
+  std::vector<std::string> got = reg::registered_modules();
+  std::sort(expected.begin(), expected.end());
+  std::vector<std::string> sorted = got;
+  std::sort(sorted.begin(), sorted.end());
+  EXPECT_EQ(sorted, expected);
+  // Listing order comes from each module's order key, not from static initialisation.
+  const std::vector<std::string> first = {"mimic.envs.reacher", "mimic.envs.inverted_pendulum",
+                                          "mimic.envs.point_maze"};
+  ASSERT_GE(got.size(), first.size());
+  EXPECT_EQ(std::vector<std::string>(got.begin(), got.begin() + 3), first);
+  EXPECT_EQ(reg::env_names().front(), "reacher");
+}
+
+TEST(Registry, ANameRegisteredTwiceAborts) {
+  reg::Entry dup;
+  dup.info.name = "reacher";
+  EXPECT_DEATH(reg::add_envs("mimic.envs.test_duplicate", 99, {dup}),
+               "env 'reacher' is registered by both mimic.envs.reacher and mimic.envs.test_duplicate");
+}
+
 TEST(Registry, EveryListedNameIsARealEnvWithItsOwnName) {
   for (const std::string& name : reg::env_names()) {
     // The names, plus the point-maze module's -dense and diverse-map variants.

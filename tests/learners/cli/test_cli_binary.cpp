@@ -51,6 +51,18 @@ TEST(CliBinary, HelpListsEveryCommandAndEveryFlag) {
   EXPECT_EQ(run_mimic::run({"help", "serve"}).out, serve.out);
 }
 
+// The binary's env list comes from self-registering object files, which a linker drops unless
+// they are linked as objects: `mimic envs` must list exactly what this test binary registered.
+TEST(CliBinary, EnvsListsEveryRegisteredEnv) {
+  const auto names = reg::env_names();
+  ASSERT_FALSE(names.empty());
+  std::string expected;
+  for (const std::string& name : names) expected += name + "\n";
+  const auto r = run_mimic::run({"envs", "--names"});
+  EXPECT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(r.out, expected);
+}
+
 TEST(CliBinary, BadInputIsExitTwoAndOneLine) {
   const auto names = reg::env_names();
   std::string valid = cli::join(names);

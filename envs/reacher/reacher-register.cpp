@@ -1,14 +1,14 @@
-module;
+// Registers reacher and reacher-v4 (see mimic.envs.registry's :plugin partition). Compiled into
+// mimic.envs.all through REGISTER in CMakeLists.txt, not into this module's library.
 #include <functional>
 #include <memory>
 #include <string>
 #include <string_view>
 #include <vector>
-module mimic.envs.registry;
-import :entries;
 import mimic.core;
 import mimic.envs.api;
 import mimic.envs.reacher;
+import mimic.envs.registry;
 
 namespace mimic::envs::registry {
 namespace {
@@ -76,11 +76,7 @@ Entry entry(bool v4) {
   return e;
 }
 
+[[maybe_unused]] const bool kRegistered = add_envs("mimic.envs.reacher", 10, {entry(false), entry(true)});
+
 }  // namespace
-
-void add_reacher_entries(std::vector<Entry>& table) {
-  table.push_back(entry(false));
-  table.push_back(entry(true));
-}
-
 }  // namespace mimic::envs::registry

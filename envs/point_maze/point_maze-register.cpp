@@ -1,4 +1,5 @@
-module;
+// Registers the pointmaze-* names (see mimic.envs.registry's :plugin partition). Compiled into
+// mimic.envs.all through REGISTER in CMakeLists.txt, not into this module's library.
 #include <functional>
 #include <memory>
 #include <optional>
@@ -6,11 +7,10 @@ module;
 #include <string>
 #include <string_view>
 #include <vector>
-module mimic.envs.registry;
-import :entries;
 import mimic.core;
 import mimic.envs.api;
 import mimic.envs.point_maze;
+import mimic.envs.registry;
 
 namespace mimic::envs::registry {
 namespace pm = point_maze;
@@ -125,10 +125,9 @@ Entry course_entry() {
   return e;
 }
 
-}  // namespace
-
-void add_point_maze_entries(std::vector<Entry>& table) {
+std::vector<Entry> entries() {
   // The module's names, in its order (the five first, then -dense and the diverse maps).
+  std::vector<Entry> table;
   for (const std::string& name : pm::point_maze_env_names()) {
     if (name == "pointmaze-course") {
       table.push_back(course_entry());
@@ -136,6 +135,10 @@ void add_point_maze_entries(std::vector<Entry>& table) {
       table.push_back(v3_entry(name, *o));
     }
   }
+  return table;
 }
 
+[[maybe_unused]] const bool kRegistered = add_envs("mimic.envs.point_maze", 30, entries());
+
+}  // namespace
 }  // namespace mimic::envs::registry

@@ -1,14 +1,14 @@
-module;
+// Registers inverted-pendulum and inverted-pendulum-v4 (see mimic.envs.registry's :plugin partition). Compiled into
+// mimic.envs.all through REGISTER in CMakeLists.txt, not into this module's library.
 #include <functional>
 #include <memory>
 #include <string>
 #include <string_view>
 #include <vector>
-module mimic.envs.registry;
-import :entries;
 import mimic.core;
 import mimic.envs.api;
 import mimic.envs.inverted_pendulum;
+import mimic.envs.registry;
 
 namespace mimic::envs::registry {
 namespace ip = inverted_pendulum;
@@ -64,11 +64,7 @@ Entry entry(bool v4) {
   return e;
 }
 
+[[maybe_unused]] const bool kRegistered = add_envs("mimic.envs.inverted_pendulum", 20, {entry(false), entry(true)});
+
 }  // namespace
-
-void add_inverted_pendulum_entries(std::vector<Entry>& table) {
-  table.push_back(entry(false));
-  table.push_back(entry(true));
-}
-
 }  // namespace mimic::envs::registry
