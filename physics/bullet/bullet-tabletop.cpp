@@ -169,6 +169,7 @@ void TabletopWorld::set_cube(CubeId id, const BodyState& state) {
   body.setInterpolationLinearVelocity(v);
   body.setInterpolationAngularVelocity(w);
   body.clearForces();
+  body.updateInertiaTensor();  // the world-frame inverse inertia, else the last step's orientation
   s.world->updateSingleAabb(&body);
   forget(s);
 }

@@ -203,3 +203,26 @@ TEST(Tabletop, StepsAreAFunctionOfTheWrittenState) {
   }
   EXPECT_EQ(a.cube(ca).pose.p, b.cube(cb).pose.p);
 }
+
+// Joint limits hold a drive pushing beyond them: every joint driven to 5 rad (m) past each end,
+// one at a time, from the rest pose. PhysX stops joint 1 at 2.8971 (golden beyond_limit).
+TEST(Tabletop, JointLimitsHoldADriveBeyondThem) {
+  for (int j = 0; j < 9; ++j) {
+    for (const double dir : {-1.0, 1.0}) {
+      bt::TabletopWorld world;
+      world.set_robot(bt::kPandaRest, std::array<double, 9>{});
+      auto target = bt::kPandaRest;
+      target[j] = (dir > 0 ? bt::kPandaUpper[j] : bt::kPandaLower[j]) + dir * 5.0;
+      world.set_drive_targets(target);
+      double worst = 0.0;
+      for (int t = 0; t < 100; ++t) {
+        world.step();
+        std::array<double, 9> q, v;
+        world.robot(q, v);
+        worst = std::max(worst, dir > 0 ? q[j] - bt::kPandaUpper[j] : bt::kPandaLower[j] - q[j]);
+      }
+      std::printf("joint %d %s: worst overshoot %.4g\n", j, dir > 0 ? "upper" : "lower", worst);
+      EXPECT_LT(worst, 0.05) << "joint " << j << (dir > 0 ? " upper" : " lower");
+    }
+  }
+}
