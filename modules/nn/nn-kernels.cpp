@@ -97,14 +97,29 @@ void add_bias_relu(float* y, const float* bias, int B, int n, bool relu) {
 }
 }  // namespace
 
+// From this batch up the GEMM's packed path (tensor::gemm_fused) takes X·Wᵀ straight from the
+// (out x in) weight and adds the bias (and ReLU) in its final store; below it the explicit Wᵀ copy
+// and the unpacked GEMM stay faster (nn_bench mlp_train_step/32 and /64, measured against both).
+constexpr int kFusedMinBatch = 128;
+
 void linear_forward(float* out, const float* inp, const float* weight, const float* bias, int B, int in, int out_dim,
                     float* weight_t) {
+  if (B >= kFusedMinBatch) {
+    tensor::gemm_fused(Trans::no, Trans::yes, B, out_dim, in, 1.0f, inp, in, weight, in, 0.0f, out, out_dim, bias,
+                       false);
+    return;
+  }
   matmul_wt(out, inp, weight, B, in, out_dim, weight_t);
   if (bias != nullptr) add_bias_relu(out, bias, B, out_dim, false);
 }
 
 void linear_relu_forward(float* out, const float* inp, const float* weight, const float* bias, int B, int in,
                          int out_dim, float* weight_t) {
+  if (B >= kFusedMinBatch) {
+    tensor::gemm_fused(Trans::no, Trans::yes, B, out_dim, in, 1.0f, inp, in, weight, in, 0.0f, out, out_dim, bias,
+                       true);
+    return;
+  }
   matmul_wt(out, inp, weight, B, in, out_dim, weight_t);
   add_bias_relu(out, bias, B, out_dim, true);
 }

@@ -8,6 +8,7 @@ module;
 module mimic.tensor;
 
 import :simd;
+import :isa;
 
 import mimic.core;
 
@@ -145,6 +146,15 @@ void gemm_unit_b(int m, int n, int k, T alpha, const T* a, Index a_rs, Index a_c
   }
 }
 
+// Shape classes, by measurement (tensor_gemm_bench, one thread, this Zen 3): the packed path
+// (tensor-gemm_packed.cpp) wins once every dimension fills a register tile — 1.1-1.3x at m >= 256
+// (256^3, 1024 x 256 x 256 with Bᵀ, 256 x 256 x 1024 with Aᵀ) — because it reads both operands
+// from contiguous panels whatever their strides. Below 128 rows packing B costs more than it saves
+// (64^3: 0.7x; the MLP steps at batch 32 and 64: ~6 % slower), and below 128 in k (the weight
+// gradients of small batches) it was not shown to win under the load we measured at, so those,
+// and products with few columns, stay on the unpacked paths below.
+inline bool use_packed(int m, int n, int k) { return m >= 128 && n >= 16 && k >= 128; }
+
 // The general driver: C = alpha·A'·B' + beta·C for any element strides of A' (m x k), B' (k x n)
 // and C (m x n).
 template <class T>
@@ -157,6 +167,10 @@ void strided_impl(int m, int n, int k, T alpha, const T* a, Index a_rs, Index a_
         T& cij = c[i * o.rs + j * o.cs];
         cij = beta != T(0) ? beta * cij : T(0);
       }
+    return;
+  }
+  if (use_packed(m, n, k)) {
+    gemm_packed(m, n, k, alpha, a, a_rs, a_cs, b, b_rs, b_cs, beta, c, o, Epilogue<T>{});
     return;
   }
   const Out swapped{o.cs, o.rs};
@@ -197,19 +211,45 @@ void strided_impl(int m, int n, int k, T alpha, const T* a, Index a_rs, Index a_
   }
 }
 
-template <class T>
-void gemm_impl(Trans ta, Trans tb, int m, int n, int k, T alpha, const T* a, int lda, const T* b, int ldb, T beta, T* c,
-               int ldc) {
+void check_args(Trans ta, Trans tb, int m, int n, int k, int lda, int ldb, int ldc) {
   core::check(m >= 0 && n >= 0 && k >= 0, "gemm: negative size");
   core::check(lda >= std::max(1, ta == Trans::no ? k : m), "gemm: lda smaller than the stored row of A");
   core::check(ldb >= std::max(1, tb == Trans::no ? n : k), "gemm: ldb smaller than the stored row of B");
   core::check(ldc >= std::max(1, n), "gemm: ldc smaller than n");
+}
+
+template <class T>
+void gemm_impl(Trans ta, Trans tb, int m, int n, int k, T alpha, const T* a, int lda, const T* b, int ldb, T beta, T* c,
+               int ldc) {
+  check_args(ta, tb, m, n, k, lda, ldb, ldc);
   const Index a_rs = ta == Trans::no ? lda : 1, a_cs = ta == Trans::no ? 1 : lda;
   const Index b_rs = tb == Trans::no ? ldb : 1, b_cs = tb == Trans::no ? 1 : ldb;
   strided_impl<T>(m, n, k, alpha, a, a_rs, a_cs, b, b_rs, b_cs, beta, c, Out{ldc, 1});
 }
 
 }  // namespace
+
+void gemm_fused(Trans ta, Trans tb, int m, int n, int k, float alpha, const float* a, int lda, const float* b, int ldb,
+                float beta, float* c, int ldc, const float* bias, bool relu) {
+  check_args(ta, tb, m, n, k, lda, ldb, ldc);
+  core::check(k >= 1, "gemm_fused: k must be at least 1");
+  if (m == 0 || n == 0) return;
+  const Index a_rs = ta == Trans::no ? lda : 1, a_cs = ta == Trans::no ? 1 : lda;
+  const Index b_rs = tb == Trans::no ? ldb : 1, b_cs = tb == Trans::no ? 1 : ldb;
+  if (use_packed(m, n, k)) {
+    gemm_packed(m, n, k, alpha, a, a_rs, a_cs, b, b_rs, b_cs, beta, c, Out{ldc, 1}, Epilogue<float>{bias, relu});
+    return;
+  }
+  strided_impl<float>(m, n, k, alpha, a, a_rs, a_cs, b, b_rs, b_cs, beta, c, Out{ldc, 1});
+  if (bias == nullptr && !relu) return;
+  for (int i = 0; i < m; ++i) {
+    float* row = c + static_cast<Index>(i) * ldc;
+    for (int j = 0; j < n; ++j) {
+      float x = bias != nullptr ? row[j] + bias[j] : row[j];
+      row[j] = relu && x < 0.0f ? 0.0f : x;
+    }
+  }
+}
 
 void gemm(Trans ta, Trans tb, int m, int n, int k, float alpha, const float* a, int lda, const float* b, int ldb,
           float beta, float* c, int ldc) {

@@ -1,5 +1,7 @@
 module;
 #include <cstddef>
+#include <span>
+#include <string_view>
 export module mimic.tensor:gemm;
 
 export namespace mimic::tensor {
@@ -16,6 +18,20 @@ void gemm(Trans ta, Trans tb, int m, int n, int k, float alpha, const float* a, 
 /// The float64 overload of gemm (same contract).
 void gemm(Trans ta, Trans tb, int m, int n, int k, double alpha, const double* a, int lda, const double* b, int ldb,
           double beta, double* c, int ldc);
+
+/// gemm with an epilogue fused into the final store: C = act(alpha·op(A)·op(B) + beta·C + bias), where
+/// bias (n values, added to every row) may be null and act is ReLU when `relu` (x < 0 → 0, NaN stays).
+/// Saves the extra pass over C that a separate bias/activation kernel makes. k ≥ 1.
+void gemm_fused(Trans ta, Trans tb, int m, int n, int k, float alpha, const float* a, int lda, const float* b, int ldb,
+                float beta, float* c, int ldc, const float* bias, bool relu);
+
+/// The GEMM kernel variants this CPU runs, best last: a subset of "generic", "avx2", "avx512".
+std::span<const char* const> kernel_variants();
+/// The variant in use: the best this CPU runs, unless the MIMIC_KERNELS environment variable or
+/// select_kernel_variant chose another. Variants differ in speed only: results are bitwise equal.
+const char* kernel_variant();
+/// Makes every thread's GEMM use `name` (one of kernel_variants()); false, and no change, otherwise.
+bool select_kernel_variant(std::string_view name);
 
 /// Reference triple loop with the same contract as gemm (accumulates in T); for tests and benchmarks.
 void gemm_naive(Trans ta, Trans tb, int m, int n, int k, float alpha, const float* a, int lda, const float* b, int ldb,

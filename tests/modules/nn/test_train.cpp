@@ -113,11 +113,11 @@ struct Trainer {
   }
 };
 
-// 200 Adam steps from `seed`; returns the hash of the ParamSet (and the optimiser moments).
-std::uint64_t train_hash(std::uint64_t seed) {
-  Trainer t(seed, kAct, 64, mimic::optim::adam(1e-3));
+// `steps` Adam steps from `seed`; returns the hash of the ParamSet (and the optimiser moments).
+std::uint64_t train_hash(std::uint64_t seed, int batch = 64, int steps = 200) {
+  Trainer t(seed, kAct, batch, mimic::optim::adam(1e-3));
   float first = 0, last = 0;
-  for (int s = 0; s < 200; ++s) {
+  for (int s = 0; s < steps; ++s) {
     const float l = t.mse_step();
     if (s == 0) first = l;
     last = l;
@@ -178,6 +178,20 @@ TEST(Determinism, TwoProcessesSameParamSetHash) {
   EXPECT_EQ(a, here);
   // A different seed must change the hash, or the test could not fail.
   EXPECT_NE(child_hash(8), a);
+}
+
+// --threads N splits every GEMM into disjoint output blocks and never splits k, so a training run
+// is the same bits for any N. Batch 256 puts the 256 x 256 layers' GEMMs above the threading cutoff.
+TEST(Determinism, AnyThreadCountSameParamSetHash) {
+  std::vector<std::string> hashes;
+  for (int t : {1, 2, 3}) {
+    mimic::core::set_threads(t);
+    hashes.push_back(hex(train_hash(7, 256, 20)));
+  }
+  mimic::core::set_threads(1);
+  EXPECT_EQ(hashes[1], hashes[0]);
+  EXPECT_EQ(hashes[2], hashes[0]);
+  EXPECT_NE(hex(train_hash(8, 256, 20)), hashes[0]);  // the hash sees the trajectory
 }
 
 // ---- allocation counting: warm up once, then the 2nd and 3rd iterations must not allocate ----

@@ -1,5 +1,5 @@
 mimic_test(NAME test_tensor
-  SOURCES test_gemm.cpp test_ops.cpp test_layout.cpp test_conv.cpp
+  SOURCES test_gemm.cpp test_isa.cpp test_ops.cpp test_layout.cpp test_conv.cpp
   DEPS mimic.tensor mimic.core)
 # GEMM throughput on the MLP shapes, against Eigen (Eigen appears here only as the yardstick).
 if(COMMAND mimic_bench)

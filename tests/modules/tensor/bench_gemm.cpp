@@ -79,8 +79,18 @@ void mlp_shapes(benchmark::internal::Benchmark* b) {
   b->ArgNames({"m", "n", "k", "ta", "tb"});
 }
 
+// Square products (matmul/<n> in nn_bench) in the four transpose forms.
+void square_shapes(benchmark::internal::Benchmark* b) {
+  for (long n : {64, 256, 1024})
+    for (long ta : {0, 1})
+      for (long tb : {0, 1}) b->Args({n, n, n, ta, tb});
+  b->ArgNames({"m", "n", "k", "ta", "tb"});
+}
+
 BENCHMARK(bm_gemm)->Apply(mlp_shapes);
 BENCHMARK(bm_eigen)->Apply(mlp_shapes);
+BENCHMARK(bm_gemm)->Apply(square_shapes);
+BENCHMARK(bm_eigen)->Apply(square_shapes);
 
 }  // namespace
 
