@@ -8,6 +8,7 @@ packages=(
   libeigen3-dev libbullet-dev libbullet-extras-dev libbox2d-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libhdf5-dev nlohmann-json3-dev libcli11-dev libcairo2-dev ffmpeg zlib1g-dev libzip-dev
+  protobuf-compiler libprotobuf-dev
   python3
 )
 

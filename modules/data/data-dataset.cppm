@@ -64,6 +64,9 @@ struct Metadata {
   std::vector<double> action_low;            // (act_dim) or empty = unbounded
   std::vector<double> action_high;           // (act_dim) or empty = unbounded
   std::vector<ObsKey> obs_keys;              // dict-observation layout; empty = one flat array
+  std::string env_spec;                      // Gymnasium EnvSpec JSON of the env that made the data ("" = none)
+  std::string eval_env_spec;                 // EnvSpec JSON of the env to evaluate on ("" = env_spec)
+  std::vector<std::string> requirements;     // pip requirements the specs' entry points need
   std::map<std::string, std::string> extra;  // any other attribute / metadata field, as text
 };
 

@@ -117,6 +117,9 @@ void apply_field(const std::string& key, const std::string& text, std::optional<
     if (m.env_name.empty() && !spec.is_discarded() && spec.is_object() && spec.contains("id") && spec["id"].is_string())
       m.env_name = spec["id"].get<std::string>();
     m.extra[key] = text;
+  } else if (key == "mimic_env") {
+    if (!text.empty()) m.env_name = text;  // mimic's own env name wins over the Gymnasium id of env_spec
+    m.extra[key] = text;
   } else
     m.extra[key] = text;
 }

@@ -71,10 +71,12 @@ std::string observation_space(const Metadata& m) {
 
 std::string action_space(const Metadata& m) { return box(m.action_dtype, m.act_dim, m.action_low, m.action_high); }
 
+// Minari's id form, (namespace/)name-vN with no ':' (an algorithm such as "expert:course" goes
+// into algorithm_name, not the id).
 std::string default_id(const Metadata& m) {
   if (!m.dataset_id.empty()) return m.dataset_id;
-  return "mimic/" + (m.env_name.empty() ? std::string("unknown") : m.env_name) + "/" +
-         (m.algorithm.empty() ? std::string("expert") : m.algorithm) + "-v0";
+  std::string algo = m.algorithm.empty() ? std::string("expert") : m.algorithm.substr(0, m.algorithm.find(':'));
+  return "mimic/" + (m.env_name.empty() ? std::string("unknown") : m.env_name) + "/" + algo + "-v0";
 }
 
 int bytes_of(Scalar s) { return s == Scalar::f32 ? 4 : 8; }
@@ -208,21 +210,25 @@ std::string minari_metadata_json(const Dataset& ds, std::uint64_t hdf5_bytes) {
   j["data_format"] = "hdf5";
   j["observation_space"] = observation_space(m);
   j["action_space"] = action_space(m);
-  if (!m.env_name.empty()) {
-    // A gymnasium EnvSpec with no entry point: it names the env without claiming gymnasium can make it.
-    const std::string spec = nlohmann::ordered_json{
-        {"id", m.env_name},
-        {"entry_point", nullptr},
-        {"reward_threshold", nullptr},
-        {"nondeterministic", false},
-        {"max_episode_steps", nullptr},
-        {"disable_env_checker", false},
-        {"kwargs", nlohmann::json::object()},
-        {"additional_wrappers", nlohmann::json::array()},
-        {"vector_entry_point",
-         nullptr}}.dump();
+  // JSON strings containing JSON, as Minari stores EnvSpec.to_json(). Without a spec (a dataset
+  // not made by `mimic collect`) the env is only named: no entry point, so Minari takes the
+  // spaces above and recover_environment() says it cannot make the env.
+  std::string spec = m.env_spec;
+  if (spec.empty() && !m.env_name.empty()) {
+    spec = nlohmann::ordered_json{{"id", m.env_name},
+                                  {"entry_point", nullptr},
+                                  {"reward_threshold", nullptr},
+                                  {"nondeterministic", false},
+                                  {"max_episode_steps", nullptr},
+                                  {"disable_env_checker", false},
+                                  {"kwargs", nlohmann::json::object()},
+                                  {"additional_wrappers", nlohmann::json::array()},
+                                  {"vector_entry_point", nullptr}}
+               .dump();
+  }
+  if (!spec.empty()) {
     j["env_spec"] = spec;
-    j["eval_env_spec"] = spec;
+    j["eval_env_spec"] = m.eval_env_spec.empty() ? spec : m.eval_env_spec;
   }
   j["jpeg_encoding"] = false;
   j["minari_version"] = kMinariVersion;
@@ -231,10 +237,13 @@ std::string minari_metadata_json(const Dataset& ds, std::uint64_t hdf5_bytes) {
   j["algorithm_name"] = m.algorithm;
   j["code_permalink"] = extra("code_permalink", "");
   j["description"] = extra("description", "mimic demonstration dataset (source: " + m.source + ")");
-  j["requirements"] = nlohmann::json::array();
+  j["requirements"] = m.requirements;
   j["dataset_size"] = std::round(static_cast<double>(hdf5_bytes) / 1e6 * 10.0) / 10.0;
   j["mimic_env"] = m.env_name;
   j["mimic_source"] = m.source;
+  for (const char* key : {"expert_mode", "expert_noise_sigma"}) {
+    if (auto it = m.extra.find(key); it != m.extra.end()) j[std::string("mimic_") + key] = it->second;
+  }
   return j.dump(1);
 }
 

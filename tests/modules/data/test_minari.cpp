@@ -197,6 +197,38 @@ TEST(Minari, DirectoryHasMetadataJson) {
   }
 }
 
+TEST(Minari, DefaultIdHasNoColonAndSpecsPassThrough) {
+  // Minari rejects ':' in ids: an algorithm "expert:course" names the id's last part "expert".
+  const std::string dir = test_support::scratch_dir() + "/colon";
+  Dataset d = test_support::synthetic(2);
+  d.meta.algorithm = "expert:course";
+  d.meta.extra["expert_mode"] = "course";
+  d.meta.env_spec = R"({"id": "Reacher-v4", "entry_point": "gymnasium.envs.mujoco.reacher_v4:ReacherEnv"})";
+  d.meta.eval_env_spec = R"({"id": "Reacher-v4", "max_episode_steps": 50})";
+  d.meta.requirements = {"mujoco>=2.3.3"};
+  ASSERT_TRUE(mimic::data::write_minari_dir(dir, d));
+  const auto j = nlohmann::json::parse(read_text(dir + "/data/metadata.json"));
+  EXPECT_EQ(j["dataset_id"], "mimic/pointmaze-course/expert-v0");
+  EXPECT_EQ(j["algorithm_name"], "expert:course");
+  EXPECT_EQ(j["mimic_expert_mode"], "course");
+  EXPECT_EQ(j["env_spec"], d.meta.env_spec);
+  EXPECT_EQ(j["eval_env_spec"], d.meta.eval_env_spec);
+  EXPECT_EQ(j["requirements"], nlohmann::json::array({"mujoco>=2.3.3"}));
+  // mimic's own env name (mimic_env) is read back, not the Gymnasium id of env_spec.
+  auto back = mimic::data::read_minari(dir);
+  ASSERT_TRUE(back) << back.error().describe();
+  EXPECT_EQ(back->meta.env_name, "pointmaze-course");
+  // Without a spec the env is only named: no entry point, and the eval spec is the same.
+  d.meta.env_spec.clear();
+  d.meta.eval_env_spec.clear();
+  ASSERT_TRUE(mimic::data::write_minari_dir(dir + "2", d));
+  const auto k = nlohmann::json::parse(read_text(dir + "2/data/metadata.json"));
+  const auto spec = nlohmann::json::parse(k["env_spec"].get<std::string>());
+  EXPECT_EQ(spec["id"], "pointmaze-course");
+  EXPECT_TRUE(spec["entry_point"].is_null());
+  EXPECT_EQ(k["eval_env_spec"], k["env_spec"]);
+}
+
 TEST(Minari, ReadsMinari04RootAttributesInNumericOrder) {
   const std::string path = test_support::scratch_dir() + "/main_data.hdf5";
   write_minari04(path, 12);
