@@ -33,9 +33,9 @@ TEST(LearningBc, PointmazeGaussian579) {
 // reproduced on its data; the row is judged against the same loop in PyTorch on mimic's own demonstrations
 // (200 episodes of the course route controller, `mimic collect --seed S`, read by both sides):
 //   OMP_NUM_THREADS=1 python bench/peers/bc_rows_peer.py --row pointmaze --mimic build/mimic --seeds 0-9
-//   seeds 0-8 (2026-12-21): mimic 0.51 0.46 0.37 0.59 0.55 0.45 0.46 0.37 0.54, mean 0.478 sd 0.077;
-//   PyTorch 0.47 0.63 0.40 0.59 0.46 0.54 0.62 0.44 0.59, mean 0.527 sd 0.086; Welch t = -1.27, bar met
-//   (seed 9 and the full table: issue 13's closing note)
+//   (2026-12-21) mimic   0.51 0.46 0.37 0.59 0.55 0.45 0.46 0.37 0.54 0.50, mean 0.480 sd 0.073
+//                PyTorch 0.47 0.63 0.40 0.59 0.46 0.54 0.62 0.44 0.59 0.51, mean 0.525 sd 0.081
+//   difference -0.045, SE 0.034, Welch t = -1.31; bar (mimic >= PyTorch - 2 SE = 0.456): met
 // The command as typed, seeds 0-9 (2026-12-21, x86-64-v3 build): 0.56 0.41 0.50 0.54 0.55 0.44 0.45 0.38
 // 0.62 0.45, mean 0.490 sd 0.076 (seeds 0-2: 0.49; a 3-seed mean has sd about 0.044); untrained
 // (--set num_epochs=0) 0.00 for seeds 0-2. Floor 0.4: two sd of a 3-seed mean below the measured mean.
