@@ -1,5 +1,7 @@
-// Registers the pointmaze-* names (see mimic.envs.registry's :plugin partition). Compiled into
+// Registers the pointmaze-* names and draws them (see mimic.envs.registry's :plugin partition). Compiled into
 // mimic.envs.all through REGISTER in CMakeLists.txt, not into this module's library.
+#include <cstddef>
+#include <cstdint>
 #include <functional>
 #include <memory>
 #include <optional>
@@ -16,14 +18,63 @@ namespace mimic::envs::registry {
 namespace pm = point_maze;
 namespace {
 
-MazeLayout layout(const pm::MazeMap& map) {
-  MazeLayout m;
-  m.rows = map.rows();
-  m.cols = map.cols();
-  m.scale = map.scale();
-  m.walls = map.wall_mask();
-  return m;
-}
+// Top down: the walls, the goal and its success radius, the path since the reset and the ball.
+// qpos = [x, y]; the goal is (x, y) at `goal_offset` in aux.
+class MazeScene final : public Scene {
+ public:
+  MazeScene(const pm::MazeMap& map, int goal_offset)
+      : rows_(map.rows()), cols_(map.cols()), scale_(map.scale()), walls_(map.wall_mask()), goal_offset_(goal_offset) {}
+
+  [[nodiscard]] core::Expected<void> check(const EnvSpec& spec) const override {
+    if (spec.nq >= 2) return {};
+    return core::make_error(core::ErrorCode::mismatch,
+                            "env " + spec.name + " has nq " + std::to_string(spec.nq) + ", the renderer needs 2");
+  }
+  [[nodiscard]] View view() const override {
+    const double w = cols_ * scale_, h = rows_ * scale_;
+    return {-w / 2, w / 2, -h / 2, h / 2};
+  }
+  [[nodiscard]] Rgb background() const override { return {0.97, 0.96, 0.92}; }
+
+  void draw(Canvas& c, const EnvSpec& spec, const EnvData& data, int i, int step) override {
+    constexpr Rgb kWall{0.35, 0.37, 0.42}, kTarget{0.9, 0.2, 0.2}, kBall{0.0, 0.45, 0.85};
+    const double* qpos = data.qpos.data() + static_cast<std::size_t>(i) * spec.nq;
+    if (step == 0) trail_.clear();
+    trail_.push_back(qpos[0]);
+    trail_.push_back(qpos[1]);
+    draw_walls(c, kWall);
+    if (goal_offset_ >= 0 && goal_offset_ + 2 <= spec.aux_dim) {
+      const double* goal = data.aux.data() + static_cast<std::size_t>(i) * spec.aux_dim + goal_offset_;
+      c.dashed_ring(goal[0], goal[1], 0.45, kTarget);  // success radius
+      c.disc(goal[0], goal[1], 0.1, kTarget);
+    }
+    c.polyline(trail_, 2 * c.unit(), kBall, 0.45);
+    c.disc(qpos[0], qpos[1], 0.1, kBall);
+  }
+
+ private:
+  // Cell (i, j) is centred at docs/environments.md §4.2's (x, y).
+  void draw_walls(Canvas& c, Rgb colour) {
+    const double u = c.unit();
+    rects_.clear();
+    for (int i = 0; i < rows_; ++i) {
+      for (int j = 0; j < cols_; ++j) {
+        if (!walls_[static_cast<std::size_t>(i * cols_ + j)]) continue;
+        const double x = (j + 0.5) * scale_ - cols_ * scale_ / 2, y = rows_ * scale_ / 2 - (i + 0.5) * scale_;
+        // A hairline overlap so neighbouring wall cells merge without seams.
+        rects_.insert(rects_.end(), {x - scale_ / 2 - u / 2, y - scale_ / 2 - u / 2, scale_ + u, scale_ + u});
+      }
+    }
+    c.fill_rects(rects_, colour);
+  }
+
+  int rows_, cols_;
+  double scale_;
+  std::vector<std::uint8_t> walls_;
+  int goal_offset_;
+  std::vector<double> trail_;  // (points x 2) since the last reset
+  std::vector<double> rects_;  // scratch: the wall rectangles
+};
 
 // "pointmaze-<map>[-dense]" -> the v3 options (the module's own naming).
 std::optional<pm::PointMazeOptions> v3_options(std::string_view name) {
@@ -65,9 +116,10 @@ Entry v3_entry(const std::string& name, const pm::PointMazeOptions& base) {
   e.info.summary = "Gymnasium-Robotics PointMaze v3 (" + std::string(pm::maze_name(base.maze)) +
                    (base.reward_type == pm::RewardType::dense ? ", dense reward" : ", sparse reward") +
                    "), obs [x, y, vx, vy, achieved_goal, desired_goal]";
-  e.info.family = EnvFamily::point_maze;
-  e.info.maze = layout(pm::MazeMap::builtin(base.maze));
   e.info.goal_offset = 0;  // aux = goal (x, y)
+  e.info.make_scene = [maze = base.maze] {
+    return std::unique_ptr<Scene>(std::make_unique<MazeScene>(pm::MazeMap::builtin(maze), 0));
+  };
   e.info.expert_modes = {"waypoint"};
   e.info.params = {"continuing_task=0|1", "reset_target=0|1"};
   e.info.obs_layout = {{"observation", 4}, {"achieved_goal", 2}, {"desired_goal", 2}};
@@ -92,9 +144,10 @@ Entry course_entry() {
   e.info.summary =
       "the course's fixed-goal MEDIUM maze: goal (-2, 2), start (-0.5, -2) +- 0.25, obs [x, y, vx, vy], "
       "300 steps, terminates on success";
-  e.info.family = EnvFamily::point_maze;
-  e.info.maze = layout(pm::MazeMap::builtin(pm::MazeId::medium));
   e.info.goal_offset = 0;
+  e.info.make_scene = [] {
+    return std::unique_ptr<Scene>(std::make_unique<MazeScene>(pm::MazeMap::builtin(pm::MazeId::medium), 0));
+  };
   // course: the course's route table, reset every episode (documented deviation); course-carry-over:
   // the course's never-reset controller; two-route: left/right corridor with p = 0.5;
   // waypoint: the Minari planner towards the fixed goal.

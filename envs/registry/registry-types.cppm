@@ -1,10 +1,11 @@
 module;
-#include <cstdint>
 #include <functional>
+#include <memory>
 #include <span>
 #include <string>
 #include <vector>
 export module mimic.envs.registry:types;
+export import :scene;
 
 export namespace mimic::envs::registry {
 
@@ -20,18 +21,6 @@ struct ExpertOptions {
   double noise_sigma = 0.0;  // std of N(0, sigma^2) added to every action component (make_expert: where it is clipped)
 };
 
-/// Which physical system an env simulates (what a renderer draws, which state layout it has).
-enum class EnvFamily { reacher, inverted_pendulum, point_maze };
-
-/// A maze map (docs/environments.md §4.2-4.3): row i top to bottom, column j left to right, cell (i, j)
-/// centred at x = (j + 0.5)·scale − cols·scale/2, y = rows·scale/2 − (i + 0.5)·scale.
-struct MazeLayout {
-  int rows = 0;
-  int cols = 0;
-  double scale = 1.0;               // cell size in metres
-  std::vector<std::uint8_t> walls;  // (rows x cols) 1 = wall cell
-};
-
 /// One key of a dict observation as the env flattens it (Gymnasium-Robotics' Dict spaces).
 struct ObsPart {
   std::string name;  // e.g. "observation", "achieved_goal", "desired_goal"
@@ -42,15 +31,16 @@ struct ObsPart {
 struct EnvInfo {
   std::string name;                       // registry name, e.g. "pointmaze-course"
   std::string summary;                    // one line for listings
-  EnvFamily family = EnvFamily::reacher;  // the physical system
-  MazeLayout maze;                        // point_maze only: the walls
   int goal_offset = -1;                   // index of the goal [x, y] in EnvData::aux; -1 when the env has none
   std::vector<std::string> expert_modes;  // the first is the default; empty when the env has no expert
   std::vector<std::string> params;        // the "key=value" option keys make_env accepts, with their values
   std::vector<ObsPart> obs_layout;        // dict-observation keys in flat order; empty = one flat array
   // Labels a recorded trajectory's route ("left"/"right"/"unknown") from its observations
-  // ((T x obs_dim) row-major); empty for envs without routes (only pointmaze-course has them).
+  // ((T x obs_dim) row-major); empty for envs without routes (pointmaze-course has its corridors).
   std::function<std::string(std::span<const double> observations, int obs_dim)> route_label;
+  // The env's drawing hook: a new Scene for one video (mimic.envs.render); empty = the env
+  // cannot be drawn.
+  std::function<std::unique_ptr<Scene>()> make_scene;
 };
 
 }  // namespace mimic::envs::registry

@@ -5,6 +5,7 @@ module;
 #include <cstdint>
 #include <cstdio>
 #include <memory>
+#include <span>
 #include <string>
 #include <utility>
 #include <vector>
@@ -16,90 +17,105 @@ import mimic.envs.registry;
 namespace mimic::envs::render {
 namespace {
 
-using registry::EnvFamily;
+using registry::Rgb;
+using registry::View;
 
-struct Rgb {
-  double r, g, b;
-};
-// Colours of the original XML models' geoms, so frames look like the Gymnasium renders.
-constexpr Rgb kFloor{0.93, 0.93, 0.93};
-constexpr Rgb kArena{0.9, 0.4, 0.6};
-constexpr Rgb kLink{0.0, 0.4, 0.6};
-constexpr Rgb kTip{0.0, 0.8, 0.6};
-constexpr Rgb kTarget{0.9, 0.2, 0.2};
-constexpr Rgb kWall{0.35, 0.37, 0.42};
-constexpr Rgb kBall{0.0, 0.45, 0.85};
 constexpr Rgb kText{0.1, 0.1, 0.1};
 
 void set(cairo_t* cr, Rgb c, double alpha = 1.0) { cairo_set_source_rgba(cr, c.r, c.g, c.b, alpha); }
 
-// Capsule = a line with round caps; `width` in world units.
-void capsule(cairo_t* cr, double x0, double y0, double x1, double y1, double width, Rgb c) {
-  cairo_set_line_cap(cr, CAIRO_LINE_CAP_ROUND);
-  cairo_set_line_width(cr, width);
-  set(cr, c);
-  cairo_move_to(cr, x0, y0);
-  cairo_line_to(cr, x1, y1);
-  cairo_stroke(cr);
-}
+// The Canvas on a cairo context whose user space is the scene's world (y up).
+class CairoCanvas final : public registry::Canvas {
+ public:
+  CairoCanvas(cairo_t* cr, double unit) : cr_(cr), unit_(unit) {}
 
-void disc(cairo_t* cr, double x, double y, double r, Rgb c, double alpha = 1.0) {
-  set(cr, c, alpha);
-  cairo_new_sub_path(cr);
-  cairo_arc(cr, x, y, r, 0, 2 * M_PI);
-  cairo_fill(cr);
-}
+  [[nodiscard]] double unit() const override { return unit_; }
 
-void dashed_ring(cairo_t* cr, double x, double y, double r, Rgb c, double unit) {
-  const double dash[] = {4 * unit, 3 * unit};
-  cairo_save(cr);
-  cairo_set_dash(cr, dash, 2, 0);
-  cairo_set_line_width(cr, 1.5 * unit);
-  set(cr, c, 0.8);
-  cairo_new_sub_path(cr);
-  cairo_arc(cr, x, y, r, 0, 2 * M_PI);
-  cairo_stroke(cr);
-  cairo_restore(cr);
-}
+  void capsule(double x0, double y0, double x1, double y1, double width, Rgb c) override {
+    cairo_set_line_cap(cr_, CAIRO_LINE_CAP_ROUND);
+    cairo_set_line_width(cr_, width);
+    set(cr_, c);
+    cairo_move_to(cr_, x0, y0);
+    cairo_line_to(cr_, x1, y1);
+    cairo_stroke(cr_);
+  }
 
-struct View {
-  double x0, x1, y0, y1;  // world rectangle shown (y up)
+  void disc(double x, double y, double r, Rgb c) override {
+    set(cr_, c);
+    cairo_new_sub_path(cr_);
+    cairo_arc(cr_, x, y, r, 0, 2 * M_PI);
+    cairo_fill(cr_);
+  }
+
+  void dashed_ring(double x, double y, double r, Rgb c) override {
+    const double dash[] = {4 * unit_, 3 * unit_};
+    cairo_save(cr_);
+    cairo_set_dash(cr_, dash, 2, 0);
+    cairo_set_line_width(cr_, 1.5 * unit_);
+    set(cr_, c, 0.8);
+    cairo_new_sub_path(cr_);
+    cairo_arc(cr_, x, y, r, 0, 2 * M_PI);
+    cairo_stroke(cr_);
+    cairo_restore(cr_);
+  }
+
+  void fill_rects(std::span<const double> xywh, Rgb c) override {
+    set(cr_, c);
+    for (std::size_t k = 0; k + 3 < xywh.size(); k += 4)
+      cairo_rectangle(cr_, xywh[k], xywh[k + 1], xywh[k + 2], xywh[k + 3]);
+    cairo_fill(cr_);
+  }
+
+  void segments(std::span<const double> xyxy, double width, Rgb c, double alpha) override {
+    cairo_save(cr_);
+    cairo_set_line_cap(cr_, CAIRO_LINE_CAP_ROUND);
+    cairo_set_line_width(cr_, width);
+    set(cr_, c, alpha);
+    for (std::size_t k = 0; k + 3 < xyxy.size(); k += 4) {
+      cairo_move_to(cr_, xyxy[k], xyxy[k + 1]);
+      cairo_line_to(cr_, xyxy[k + 2], xyxy[k + 3]);
+    }
+    cairo_stroke(cr_);
+    cairo_restore(cr_);
+  }
+
+  void polyline(std::span<const double> xy, double width, Rgb c, double alpha) override {
+    if (xy.size() < 4) return;
+    cairo_save(cr_);
+    cairo_set_line_cap(cr_, CAIRO_LINE_CAP_BUTT);
+    cairo_set_line_width(cr_, width);
+    cairo_set_line_join(cr_, CAIRO_LINE_JOIN_ROUND);
+    set(cr_, c, alpha);
+    cairo_move_to(cr_, xy[0], xy[1]);
+    for (std::size_t k = 2; k + 1 < xy.size(); k += 2) cairo_line_to(cr_, xy[k], xy[k + 1]);
+    cairo_stroke(cr_);
+    cairo_restore(cr_);
+  }
+
+ private:
+  cairo_t* cr_;
+  double unit_;
 };
 
 }  // namespace
 
 struct Renderer::Impl {
-  registry::EnvInfo info;
+  std::unique_ptr<registry::Scene> scene;
   EnvSpec spec;
   Image image;
   cairo_surface_t* surface = nullptr;
   cairo_t* cr = nullptr;
-  std::vector<double> trail;  // (n_points x 2) PointMaze path since the last reset
-  double unit = 1.0;          // world units per pixel, for pixel-sized strokes
+  double unit = 1.0;  // world units per pixel, for pixel-sized strokes
 
   ~Impl() {
     if (cr) cairo_destroy(cr);
     if (surface) cairo_surface_destroy(surface);
   }
 
-  View view() const {
-    switch (info.family) {
-      case EnvFamily::reacher:
-        return {-0.36, 0.36, -0.36, 0.36};
-      case EnvFamily::inverted_pendulum:
-        return {-1.45, 1.45, -1.1, 1.8};
-      case EnvFamily::point_maze: {
-        const double w = info.maze.cols * info.maze.scale, h = info.maze.rows * info.maze.scale;
-        return {-w / 2, w / 2, -h / 2, h / 2};
-      }
-    }
-    return {-1, 1, -1, 1};
-  }
-
   // World -> pixels: the view rectangle fits the image (aspect kept, centred), y up, with a
   // band at the top for the text line.
   void set_world_transform() {
-    const View v = view();
+    const View v = scene->view();
     const double band = 26.0;
     const double sx = image.width / (v.x1 - v.x0), sy = (image.height - band) / (v.y1 - v.y0);
     const double s = std::min(sx, sy);
@@ -110,82 +126,14 @@ struct Renderer::Impl {
     cairo_translate(cr, -(v.x0 + v.x1) / 2, -(v.y0 + v.y1) / 2);
   }
 
-  void draw_reacher(const double* qpos) {
-    for (const double s : {-1.0, 1.0}) {
-      capsule(cr, -0.3, 0.3 * s, 0.3, 0.3 * s, 0.04, kArena);
-      capsule(cr, 0.3 * s, -0.3, 0.3 * s, 0.3, 0.04, kArena);
-    }
-    const double tx = qpos[2], ty = qpos[3];
-    dashed_ring(cr, tx, ty, 0.1, kTarget, unit);  // the course success radius
-    disc(cr, tx, ty, 0.009, kTarget);
-    const double a0 = qpos[0], a1 = qpos[0] + qpos[1];
-    const double x1 = 0.1 * std::cos(a0), y1 = 0.1 * std::sin(a0);
-    capsule(cr, 0, 0, x1, y1, 0.02, kLink);
-    capsule(cr, x1, y1, x1 + 0.1 * std::cos(a1), y1 + 0.1 * std::sin(a1), 0.02, kLink);
-    disc(cr, 0, 0, 0.011, kArena);
-    disc(cr, x1 + 0.11 * std::cos(a1), y1 + 0.11 * std::sin(a1), 0.01, kTip);
-  }
-
-  // Seen from the side (x right, z up): the rail, the slider limits, the cart and the pole.
-  void draw_pendulum(const double* qpos) {
-    const double x = qpos[0], th = qpos[1];
-    capsule(cr, -1.0, 0, 1.0, 0, 0.02, {0.6, 0.6, 0.6});
-    for (const double s : {-1.0, 1.0}) capsule(cr, s * 1.0, -0.12, s * 1.0, 0.12, 0.02, kArena);
-    // The |theta| <= 0.2 band in which the episode survives.
-    cairo_save(cr);
-    cairo_set_line_width(cr, unit);
-    set(cr, kTarget, 0.5);
-    for (const double s : {-0.2, 0.2}) {
-      cairo_move_to(cr, x, 0);
-      cairo_line_to(cr, x + 0.7 * std::sin(s), 0.7 * std::cos(s));
-    }
-    cairo_stroke(cr);
-    cairo_restore(cr);
-    capsule(cr, x - 0.1, 0, x + 0.1, 0, 0.2, kLink);
-    // Pole fromto (0,0,0)-(0.001,0,0.6) rotated about +y by theta (theta > 0 tips toward +x).
-    const double px = x + 0.001 * std::cos(th) + 0.6 * std::sin(th);
-    const double pz = 0.6 * std::cos(th) - 0.001 * std::sin(th);
-    capsule(cr, x, 0, px, pz, 0.098, {0.7, 0.7, 0.0});
-    disc(cr, x, 0, 0.03, kArena);
-  }
-
-  void draw_maze(const double* qpos, const double* goal) {
-    const registry::MazeLayout& m = info.maze;
-    set(cr, kWall);
-    for (int i = 0; i < m.rows; ++i) {
-      for (int j = 0; j < m.cols; ++j) {
-        if (!m.walls[static_cast<std::size_t>(i * m.cols + j)]) continue;
-        const double x = (j + 0.5) * m.scale - m.cols * m.scale / 2, y = m.rows * m.scale / 2 - (i + 0.5) * m.scale;
-        // A hairline overlap so neighbouring wall cells merge without seams.
-        cairo_rectangle(cr, x - m.scale / 2 - unit / 2, y - m.scale / 2 - unit / 2, m.scale + unit, m.scale + unit);
-      }
-    }
-    cairo_fill(cr);
-    if (goal) {
-      dashed_ring(cr, goal[0], goal[1], 0.45, kTarget, unit);  // success radius
-      disc(cr, goal[0], goal[1], 0.1, kTarget);
-    }
-    if (trail.size() >= 4) {
-      cairo_save(cr);
-      cairo_set_line_width(cr, 2 * unit);
-      cairo_set_line_join(cr, CAIRO_LINE_JOIN_ROUND);
-      set(cr, kBall, 0.45);
-      cairo_move_to(cr, trail[0], trail[1]);
-      for (std::size_t k = 2; k + 1 < trail.size(); k += 2) cairo_line_to(cr, trail[k], trail[k + 1]);
-      cairo_stroke(cr);
-      cairo_restore(cr);
-    }
-    disc(cr, qpos[0], qpos[1], 0.1, kBall);
-  }
-
   void draw_text(const Overlay& o, double distance) {
     cairo_identity_matrix(cr);
     cairo_select_font_face(cr, "sans-serif", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
     cairo_set_font_size(cr, 14);
     char line[256];
-    // Distance is the goal distance for Reacher and PointMaze; InvertedPendulum has no goal.
+    // The goal distance, for envs that have a goal.
     char dist[48] = "";
-    if (info.family != EnvFamily::inverted_pendulum) std::snprintf(dist, sizeof dist, "   d %.3f", distance);
+    if (scene->shows_distance()) std::snprintf(dist, sizeof dist, "   d %.3f", distance);
     std::snprintf(line, sizeof line, "%s   ep %d   t %d   R %.3f%s%s", spec.name.c_str(), o.episode + 1, o.step,
                   o.episode_return, dist, o.success ? "   success" : "");
     set(cr, o.success ? Rgb{0.0, 0.5, 0.2} : kText);
@@ -221,18 +169,13 @@ core::Expected<Renderer> Renderer::create(const registry::EnvInfo& info, const E
         core::ErrorCode::invalid_argument,
         "frame size " + std::to_string(width) + "x" + std::to_string(height) + " must be even and between 64 and 8192");
   }
-  const int need_nq = info.family == EnvFamily::reacher ? 4 : 2;
-  if (spec.nq < need_nq) {
-    return core::make_error(core::ErrorCode::mismatch, "env " + spec.name + " has nq " + std::to_string(spec.nq) +
-                                                           ", the renderer needs " + std::to_string(need_nq));
+  if (!info.make_scene) {
+    return core::make_error(core::ErrorCode::unsupported, "env " + spec.name + " has no drawing");
   }
-  if (info.family == EnvFamily::point_maze &&
-      (info.maze.rows <= 0 || info.maze.cols <= 0 ||
-       info.maze.walls.size() != static_cast<std::size_t>(info.maze.rows * info.maze.cols))) {
-    return core::make_error(core::ErrorCode::mismatch, "env " + spec.name + " has no maze layout to draw");
-  }
+  auto scene = info.make_scene();
+  if (auto ok = scene->check(spec); !ok) return ok.error();
   auto impl = std::make_unique<Impl>();
-  impl->info = info;
+  impl->scene = std::move(scene);
   impl->spec = spec;
   impl->image.width = width;
   impl->image.height = height;
@@ -250,31 +193,13 @@ core::Expected<Renderer> Renderer::create(const registry::EnvInfo& info, const E
 const Image& Renderer::draw(const EnvData& data, int i, const Overlay& overlay) {
   Impl& m = *impl_;
   core::check(i >= 0 && i < data.n_envs, "Renderer::draw: env index out of range");
-  const double* qpos = data.qpos.data() + static_cast<std::size_t>(i) * m.spec.nq;
   cairo_t* cr = m.cr;
   cairo_identity_matrix(cr);
-  set(cr, m.info.family == EnvFamily::point_maze ? Rgb{0.97, 0.96, 0.92} : kFloor);
+  set(cr, m.scene->background());
   cairo_paint(cr);
   m.set_world_transform();
-  switch (m.info.family) {
-    case EnvFamily::reacher:
-      m.draw_reacher(qpos);
-      break;
-    case EnvFamily::inverted_pendulum:
-      m.draw_pendulum(qpos);
-      break;
-    case EnvFamily::point_maze: {
-      if (overlay.step == 0) m.trail.clear();
-      m.trail.push_back(qpos[0]);
-      m.trail.push_back(qpos[1]);
-      const double* goal = nullptr;
-      if (m.info.goal_offset >= 0 && m.info.goal_offset + 2 <= m.spec.aux_dim) {
-        goal = data.aux.data() + static_cast<std::size_t>(i) * m.spec.aux_dim + m.info.goal_offset;
-      }
-      m.draw_maze(qpos, goal);
-      break;
-    }
-  }
+  CairoCanvas canvas(cr, m.unit);
+  m.scene->draw(canvas, m.spec, data, i, overlay.step);
   m.draw_text(overlay, data.distance[static_cast<std::size_t>(i)]);
   m.copy_out();
   return m.image;

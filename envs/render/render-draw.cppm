@@ -25,12 +25,13 @@ struct Overlay {
   bool success = false;         // the course success criterion at this state
 };
 
-/// Draws one env's state top-down (Reacher's arm, target and arena; InvertedPendulum's cart and
-/// pole seen from the side; PointMaze's walls, ball, goal and the path so far) into an RGB image.
+/// Draws one env's state into an RGB image with the env's own drawing hook (EnvInfo::make_scene:
+/// Reacher's arm seen from above, InvertedPendulum's cart from the side, PointMaze's walls and
+/// path, ...), below a text line with the episode's bookkeeping.
 class Renderer {
  public:
-  /// A renderer for an env of `info.family` with `spec`'s state layout. Width and height must be
-  /// even (yuv420p video) and at least 64.
+  /// A renderer for env `info` built as `spec` (the Scene checks the state layout). Width and
+  /// height must be even (yuv420p video) and at least 64; an env without make_scene is an error.
   static core::Expected<Renderer> create(const registry::EnvInfo& info, const EnvSpec& spec, int width, int height);
   Renderer(Renderer&&) noexcept;
   Renderer& operator=(Renderer&&) noexcept;

@@ -84,14 +84,11 @@ TEST(Registry, EveryIssueEnvOfABuiltModuleIsListed) {
   }
 }
 
-TEST(Registry, MazeEnvsCarryTheirWallsGoalAndRoutes) {
+TEST(Registry, MazeEnvsCarryTheirGoalRoutesAndDrawing) {
   if (!listed("pointmaze-course")) GTEST_SKIP() << "envs.point_maze not built";
   auto info = reg::env_info("pointmaze-course");
   ASSERT_TRUE(info.has_value());
-  EXPECT_EQ(info->maze.rows, 8);
-  EXPECT_EQ(info->maze.cols, 8);
-  EXPECT_EQ(info->maze.walls[0], 1);
-  EXPECT_EQ(info->maze.walls[1 * 8 + 1], 0);  // cell (1,1) is free
+  ASSERT_TRUE(static_cast<bool>(info->make_scene));
   ASSERT_TRUE(static_cast<bool>(info->route_label));
   auto env = reg::make_env("pointmaze-course");
   auto d = (*env)->make_data(1);
@@ -198,4 +195,17 @@ TEST(Registry, AddedNoiseIsClippedToTheActionBox) {
     clipped += std::abs(a[0]) == 0.5;
   }
   EXPECT_GT(clipped, 10);
+}
+
+// Every env of the build brings its drawing hook, and its scene accepts the state layout of the
+// env it came with (mimic render and --video work for every listed name).
+TEST(Registry, EveryEnvDrawsItself) {
+  for (const std::string& name : reg::env_names()) {
+    auto info = reg::env_info(name);
+    ASSERT_TRUE(info.has_value()) << name;
+    ASSERT_TRUE(static_cast<bool>(info->make_scene)) << name;
+    auto env = reg::make_env(name);
+    ASSERT_TRUE(env.has_value()) << name;
+    EXPECT_TRUE(info->make_scene()->check((*env)->spec()).has_value()) << name;
+  }
 }

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
+#include <memory>
 #include <string>
 #include <vector>
 import mimic.core;
@@ -62,20 +63,51 @@ std::string out_dir() {
 
 }  // namespace
 
-TEST(Renderer, RejectsBadSizesAndMissingMaze) {
-  reg::EnvInfo info;
+reg::EnvInfo info_of(const std::string& name) {
+  auto info = reg::env_info(name);
+  EXPECT_TRUE(info.has_value()) << name;
+  return info ? *info : reg::EnvInfo{};
+}
+
+// A scene of this test's own: a disc at (qpos[0], qpos[1]) on a 2 x 2 world, as an env folder
+// would register it. The renderer has no code for it.
+class DotScene final : public reg::Scene {
+ public:
+  [[nodiscard]] mimic::core::Expected<void> check(const envs::EnvSpec&) const override { return {}; }
+  [[nodiscard]] reg::View view() const override { return {-1, 1, -1, 1}; }
+  void draw(reg::Canvas& c, const envs::EnvSpec&, const envs::EnvData& d, int i, int) override {
+    c.disc(d.qpos[static_cast<std::size_t>(2 * i)], d.qpos[static_cast<std::size_t>(2 * i + 1)], 0.2, {0.9, 0.1, 0.1});
+  }
+};
+
+TEST(Renderer, RejectsBadSizesAnEnvWithoutDrawingAndAStateItCannotDraw) {
+  reg::EnvInfo info = info_of("reacher");
   const auto spec = spec_of("reacher", 4);
   EXPECT_FALSE(render::Renderer::create(info, spec, 481, 480).has_value());
   EXPECT_FALSE(render::Renderer::create(info, spec, 32, 32).has_value());
-  info.family = reg::EnvFamily::point_maze;
-  const auto maze = render::Renderer::create(info, spec_of("pointmaze-umaze", 2), 480, 480);
-  ASSERT_FALSE(maze.has_value());
-  EXPECT_EQ(maze.error().describe(), "env pointmaze-umaze has no maze layout to draw");
+  const auto small = render::Renderer::create(info, spec_of("reacher", 2), 480, 480);
+  ASSERT_FALSE(small.has_value());
+  EXPECT_EQ(small.error().describe(), "env reacher has nq 2, the renderer needs 4");
+  const auto none = render::Renderer::create(reg::EnvInfo{}, spec_of("plain", 2), 480, 480);
+  ASSERT_FALSE(none.has_value());
+  EXPECT_EQ(none.error().describe(), "env plain has no drawing");
+}
+
+TEST(Renderer, DrawsAnyEnvThroughItsOwnScene) {
+  reg::EnvInfo info;
+  info.make_scene = [] { return std::unique_ptr<reg::Scene>(std::make_unique<DotScene>()); };
+  const auto spec = spec_of("dot", 2);
+  auto r = render::Renderer::create(info, spec, 128, 128);
+  ASSERT_TRUE(r.has_value()) << r.error().describe();
+  const auto& im = r->draw(state(spec, {0.5, -0.5}), 0);
+  auto [x, y] = to_pixel(0.5, -0.5, -1, 1, -1, 1, 128, 128);
+  EXPECT_TRUE(reddish(pixel(im, x, y)));
+  auto [ox, oy] = to_pixel(-0.5, 0.5, -1, 1, -1, 1, 128, 128);
+  EXPECT_FALSE(reddish(pixel(im, ox, oy)));
 }
 
 TEST(Renderer, ReacherTargetAndArmAreWhereTheStateSaysAndTheFrameDependsOnIt) {
-  reg::EnvInfo info;
-  info.family = reg::EnvFamily::reacher;
+  const reg::EnvInfo info = info_of("reacher");
   const auto spec = spec_of("reacher", 4);
   auto r = render::Renderer::create(info, spec, 480, 480);
   ASSERT_TRUE(r.has_value()) << r.error().describe();
@@ -95,8 +127,7 @@ TEST(Renderer, ReacherTargetAndArmAreWhereTheStateSaysAndTheFrameDependsOnIt) {
 }
 
 TEST(Renderer, PendulumPoleTipsTowardPlusXForPositiveTheta) {
-  reg::EnvInfo info;
-  info.family = reg::EnvFamily::inverted_pendulum;
+  const reg::EnvInfo info = info_of("inverted-pendulum");
   const auto spec = spec_of("inverted-pendulum", 2);
   auto r = render::Renderer::create(info, spec, 480, 480);
   ASSERT_TRUE(r.has_value());
@@ -114,15 +145,8 @@ TEST(Renderer, PendulumPoleTipsTowardPlusXForPositiveTheta) {
 }
 
 TEST(Renderer, MazeWallsBallAndGoal) {
-  reg::EnvInfo info;
-  info.family = reg::EnvFamily::point_maze;
-  info.goal_offset = 0;
-  // U_MAZE (docs/environments.md §4.3).
-  const char* rows[] = {"#####", "#...#", "###.#", "#...#", "#####"};
-  info.maze.rows = info.maze.cols = 5;
-  for (const char* row : rows) {
-    for (int j = 0; j < 5; ++j) info.maze.walls.push_back(row[j] == '#');
-  }
+  // U_MAZE (docs/environments.md §4.3): "#####", "#...#", "###.#", "#...#", "#####".
+  const reg::EnvInfo info = info_of("pointmaze-umaze");
   const auto spec = spec_of("pointmaze-umaze", 2, 2);
   auto r = render::Renderer::create(info, spec, 480, 480);
   ASSERT_TRUE(r.has_value());
