@@ -1,6 +1,9 @@
 module;
+#include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <span>
 #include <string>
 module mimic.envs.api;
@@ -28,7 +31,62 @@ EnvData Env::make_data(int n_envs) const {
   d.distance.assign(n, 0.0);
   d.elapsed.assign(n, 0);
   d.rng.assign(n, core::RngState{});
+  d.workspace.work = make_workspace();
+  d.workspace.owner = this;
   return d;
+}
+
+Workspace* Env::workspace(EnvData& data) const {
+  if (data.workspace.owner != this) {
+    data.workspace.work = make_workspace();
+    data.workspace.owner = this;
+  }
+  return data.workspace.work.get();
+}
+
+namespace {
+
+// Calls f(field of dst, field of src) for every per-env array of EnvData, in declaration order.
+template <class Data, class Src, class F>
+void for_each_array(Data& dst, Src& src, F&& f) {
+  f(dst.qpos, src.qpos);
+  f(dst.qvel, src.qvel);
+  f(dst.aux, src.aux);
+  f(dst.obs, src.obs);
+  f(dst.final_obs, src.final_obs);
+  f(dst.reward, src.reward);
+  f(dst.reward_terms, src.reward_terms);
+  f(dst.terminated, src.terminated);
+  f(dst.truncated, src.truncated);
+  f(dst.success, src.success);
+  f(dst.invalid, src.invalid);
+  f(dst.distance, src.distance);
+  f(dst.elapsed, src.elapsed);
+  f(dst.rng, src.rng);
+}
+
+}  // namespace
+
+EnvData slice(const EnvData& data, int begin, int count) {
+  core::check(count > 0 && begin >= 0 && begin + count <= data.n_envs, "slice: envs out of range");
+  EnvData part;
+  part.n_envs = count;
+  part.auto_reset = data.auto_reset;
+  for_each_array(part, data, [&](auto& out, const auto& in) {
+    const std::size_t width = in.size() / static_cast<std::size_t>(data.n_envs);
+    out.assign(in.begin() + static_cast<std::ptrdiff_t>(begin * width),
+               in.begin() + static_cast<std::ptrdiff_t>((begin + count) * width));
+  });
+  return part;
+}
+
+void assign_slice(EnvData& data, int begin, const EnvData& part) {
+  core::check(begin >= 0 && part.n_envs > 0 && begin + part.n_envs <= data.n_envs, "assign_slice: envs out of range");
+  for_each_array(data, part, [&](auto& out, const auto& in) {
+    const std::size_t width = out.size() / static_cast<std::size_t>(data.n_envs);
+    core::check(in.size() == width * static_cast<std::size_t>(part.n_envs), "assign_slice: field sizes differ");
+    std::copy(in.begin(), in.end(), out.begin() + static_cast<std::ptrdiff_t>(begin * width));
+  });
 }
 
 void Env::reset(EnvData& data, std::uint64_t seed) const {

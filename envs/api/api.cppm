@@ -25,8 +25,34 @@ struct EnvSpec {
   std::vector<std::string> reward_terms;  // names of the per-step reward terms in EnvData::reward_terms
 };
 
+/// Work objects an env needs while it steps (a physics engine's bodies and their cached
+/// kinematics). They belong to the EnvData they serve, not to the Env, so an Env holds no mutable
+/// state and separate EnvData (one slice of a batch per thread) step at the same time without
+/// locks. Not part of the state: an env writes them from qpos/qvel/aux before it reads them.
+class Workspace {
+ public:
+  virtual ~Workspace() = default;
+};
+
+/// EnvData's holder of its Workspace. A copy starts empty, and copy-assignment keeps the target's
+/// own, so two EnvData never share one; the env builds a missing one on its next call.
+struct WorkspaceSlot {
+  WorkspaceSlot() = default;
+  /// An empty holder: copies never share a workspace.
+  WorkspaceSlot(const WorkspaceSlot&) noexcept {}
+  /// Keeps this holder's own workspace.
+  WorkspaceSlot& operator=(const WorkspaceSlot&) noexcept { return *this; }
+  WorkspaceSlot(WorkspaceSlot&&) noexcept = default;
+  WorkspaceSlot& operator=(WorkspaceSlot&&) noexcept = default;
+  ~WorkspaceSlot() = default;
+
+  const void* owner = nullptr;      // the Env whose make_workspace built `work`
+  std::unique_ptr<Workspace> work;  // null until the env needs one
+};
+
 /// Mutable state of N environments, one flat block (MuJoCo's mjData habit). Every field is
-/// sized by Env::make_data and never reallocated by reset or step.
+/// sized by Env::make_data and never reallocated by reset or step. Copying it copies the state
+/// (a snapshot that steps identically); the copy builds its own workspace.
 struct EnvData {
   int n_envs = 0;
   bool auto_reset = false;               // reset an env inside step() when it terminates or truncates
@@ -44,10 +70,19 @@ struct EnvData {
   std::vector<double> distance;          // (n_envs) distance to the goal at the current state (env-specific)
   std::vector<int> elapsed;              // (n_envs) steps since the last reset
   std::vector<core::RngState> rng;       // (n_envs) each env's reset stream
+  WorkspaceSlot workspace;               // the env's work objects for these envs (not state)
 };
 
-/// An immutable environment model; all mutable state lives in EnvData. Calls are batched: one
-/// virtual call per batch, never per element.
+/// Envs [begin, begin + count) of `data` as an EnvData of their own: a copy of their state (one
+/// thread's share of a batch; it steps exactly as those envs step inside `data`).
+[[nodiscard]] EnvData slice(const EnvData& data, int begin, int count);
+
+/// Writes the state of `part` (from slice) back as envs [begin, begin + part.n_envs) of `data`.
+void assign_slice(EnvData& data, int begin, const EnvData& part);
+
+/// An immutable environment model; all mutable state lives in EnvData (its work objects in
+/// EnvData::workspace), so one Env steps different EnvData on different threads without locks.
+/// Calls are batched: one virtual call per batch, never per element.
 class Env {
  public:
   virtual ~Env() = default;
@@ -75,6 +110,11 @@ class Env {
   /// Draws env `i`'s initial state from `rng` (Gymnasium's reset_model draws, in the original
   /// order), writes qpos/qvel/aux and the observation, success and distance.
   virtual void reset_model(EnvData& data, int i, core::Rng& rng) const = 0;
+  /// A new workspace for one EnvData (make_data builds it); nullptr = the env needs none.
+  [[nodiscard]] virtual std::unique_ptr<Workspace> make_workspace() const { return nullptr; }
+  /// `data`'s workspace, built first when `data` holds none of this env's (a copy, a slice, an
+  /// EnvData of another env). Null only when make_workspace returns null.
+  Workspace* workspace(EnvData& data) const;
 };
 
 /// A scripted oracle that labels any state (DAgger, demonstrations). Experts may keep per-env

@@ -2,7 +2,6 @@ module;
 #include <cmath>
 #include <cstdint>
 #include <memory>
-#include <mutex>
 #include <span>
 #include <string>
 module mimic.envs.inverted_pendulum;
@@ -15,10 +14,17 @@ namespace {
 
 constexpr int kNq = 2;  // slider, hinge
 
+// The Bullet articulation one EnvData steps on. Scratch, not state: every step and refresh
+// writes its configuration from qpos/qvel before reading it back.
+struct ArmWork final : Workspace {
+  explicit ArmWork(const physics::bullet::ArticulationDesc& desc) : art(desc) {}
+  physics::bullet::Articulation art;
+};
+
 class InvertedPendulumEnv final : public Env {
  public:
   explicit InvertedPendulumEnv(const InvertedPendulumOptions& options)
-      : options_(options), art_(inverted_pendulum_model(options.legacy_capsule_inertia)) {
+      : options_(options), model_(inverted_pendulum_model(options.legacy_capsule_inertia)) {
     const bool v4 = options.version == Version::v4;
     spec_.name = !options.name.empty() ? options.name : (v4 ? "inverted-pendulum-v4" : "inverted-pendulum");
     spec_.obs_dim = 4;
@@ -37,9 +43,9 @@ class InvertedPendulumEnv final : public Env {
   const EnvSpec& spec() const override { return spec_; }
 
   void step(EnvData& d, std::span<const double> actions) const override {
-    const std::lock_guard<std::recursive_mutex> lock(mutex_);
     flag_nonfinite_actions(spec_, d, actions);
     const bool v4 = options_.version == Version::v4;
+    physics::bullet::Articulation& art = arm(d);
     for (int i = 0; i < d.n_envs; ++i) {
       d.success[i] = 0;
       if (d.invalid[i]) {
@@ -49,7 +55,7 @@ class InvertedPendulumEnv final : public Env {
       double* qpos = &d.qpos[i * kNq];
       double* qvel = &d.qvel[i * kNq];
       const double ctrl[2] = {actions[i], 0.0};  // the motor drives the slider only
-      if (!art_.step_if_finite(std::span<double>(qpos, kNq), std::span<double>(qvel, kNq), ctrl)) {
+      if (!art.step_if_finite(std::span<double>(qpos, kNq), std::span<double>(qvel, kNq), ctrl)) {
         d.invalid[i] = 1;  // blow-up: keep the pre-step state, finish_step terminates
         d.reward_terms[i] = 0.0;
         continue;
@@ -88,7 +94,11 @@ class InvertedPendulumEnv final : public Env {
     d.success[i] = 0;
   }
 
+  std::unique_ptr<Workspace> make_workspace() const override { return std::make_unique<ArmWork>(model_); }
+
  private:
+  physics::bullet::Articulation& arm(EnvData& d) const { return static_cast<ArmWork*>(workspace(d))->art; }
+
   static void write_obs(EnvData& d, int i) {
     double* obs = &d.obs[i * 4];
     obs[0] = d.qpos[i * kNq];
@@ -100,8 +110,7 @@ class InvertedPendulumEnv final : public Env {
 
   InvertedPendulumOptions options_;
   EnvSpec spec_;
-  mutable std::recursive_mutex mutex_;
-  mutable physics::bullet::Articulation art_;
+  physics::bullet::ArticulationDesc model_;
 };
 
 }  // namespace

@@ -39,8 +39,8 @@ physics::bullet::ArticulationDesc inverted_pendulum_model(bool legacy_capsule_in
 /// terminated = |theta| > 0.2 after the step. Info: success = the episode reached max_steps
 /// without terminating (set on that last step), distance = |theta|, reward term
 /// {reward_survive}. A non-finite action or a step that would make the state non-finite leaves
-/// the state unchanged and sets invalid = terminated = 1. One instance steps under a mutex (the
-/// Bullet chain caches state): use one instance per thread for parallel stepping.
+/// the state unchanged and sets invalid = terminated = 1. The Bullet chain is each EnvData's
+/// workspace: one instance steps separate EnvData on separate threads without locks.
 std::unique_ptr<Env> make_inverted_pendulum(const InvertedPendulumOptions& options = {});
 
 /// The same, with the episode cap set to `max_steps` (the course uses 200).

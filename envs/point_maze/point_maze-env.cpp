@@ -70,7 +70,7 @@ void PointMazeEnv::init_common(bool walls) {
   spec_.render_fps = 100;  // one frame per env step (dt = 0.01 s)
   spec_.reward_terms = {"sparse", "dense"};
   if (walls) loops_ = wall_loops(maze_, kWallInset);
-  pool_ = std::make_unique<ScratchPool>(loops_, walls);
+  worlds_ = std::make_unique<WorldMaker>(loops_, walls);
 }
 
 Xy PointMazeEnv::goal(const EnvData& data, int i) const {

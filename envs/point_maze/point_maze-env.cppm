@@ -11,7 +11,7 @@ import mimic.core;
 import mimic.envs.api;
 
 namespace mimic::envs::point_maze {
-class ScratchPool;  // per-thread Box2D worlds, a cache of EnvData's state (point_maze-scratch.cppm)
+class WorldMaker;  // builds each EnvData's Box2D worlds, its workspace (point_maze-scratch.cppm)
 }
 
 export namespace mimic::envs::point_maze {
@@ -87,6 +87,8 @@ class PointMazeEnv final : public Env {
 
  protected:
   void reset_model(EnvData& data, int i, core::Rng& rng) const override;
+  /// The Box2D worlds of one EnvData (one per env, built on its first step).
+  [[nodiscard]] std::unique_ptr<Workspace> make_workspace() const override;
 
  private:
   void init_common(bool walls);
@@ -98,7 +100,7 @@ class PointMazeEnv final : public Env {
   MazeMap maze_;
   EnvSpec spec_;
   std::vector<std::vector<Xy>> loops_;  // wall boundary loops handed to each Box2D world
-  std::unique_ptr<ScratchPool> pool_;
+  std::unique_ptr<WorldMaker> worlds_;  // immutable: the worlds themselves live in EnvData
 };
 
 /// Builds a PointMaze_*-v3 env.

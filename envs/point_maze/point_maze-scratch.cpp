@@ -1,7 +1,5 @@
 module;
-#include <atomic>
-#include <memory>
-#include <mutex>
+#include <utility>
 #include <vector>
 module mimic.envs.point_maze;
 import :scratch;
@@ -11,7 +9,7 @@ namespace mimic::envs::point_maze {
 
 namespace box2d = physics::box2d;
 
-ScratchPool::ScratchPool(const std::vector<std::vector<Xy>>& loops, bool walls) : walls_(walls) {
+WorldMaker::WorldMaker(const std::vector<std::vector<Xy>>& loops, bool walls) : walls_(walls) {
   for (const auto& loop : loops) {
     std::vector<box2d::Vec2> v;
     v.reserve(loop.size());
@@ -20,9 +18,7 @@ ScratchPool::ScratchPool(const std::vector<std::vector<Xy>>& loops, bool walls) 
   }
 }
 
-ScratchPool::~ScratchPool() = default;  // all_ owns every Scratch, including the one in fast_
-
-void ScratchPool::grow(Scratch& s, int n_envs) const {
+void WorldMaker::grow(Scratch& s, int n_envs) const {
   while (static_cast<int>(s.worlds.size()) < n_envs) {
     box2d::World world;  // WorldDef defaults: dt 0.01, 8/3 iterations, no warm starting, no TOI
     if (walls_) {
@@ -43,29 +39,6 @@ void ScratchPool::grow(Scratch& s, int n_envs) const {
     s.balls.push_back(world.add_circle(ball));
     s.worlds.push_back(std::move(world));
   }
-}
-
-Scratch* ScratchPool::acquire(int n_envs) {
-  Scratch* s = fast_.exchange(nullptr, std::memory_order_acquire);
-  if (s == nullptr) {
-    std::lock_guard<std::mutex> lock(mutex_);
-    if (!free_.empty()) {
-      s = free_.back();
-      free_.pop_back();
-    } else {
-      all_.push_back(std::make_unique<Scratch>());
-      s = all_.back().get();
-    }
-  }
-  grow(*s, n_envs);
-  return s;
-}
-
-void ScratchPool::release(Scratch* scratch) {
-  Scratch* expected = nullptr;
-  if (fast_.compare_exchange_strong(expected, scratch, std::memory_order_release)) return;
-  std::lock_guard<std::mutex> lock(mutex_);
-  free_.push_back(scratch);
 }
 
 }  // namespace mimic::envs::point_maze

@@ -1,49 +1,36 @@
 module;
-#include <atomic>
-#include <memory>
-#include <mutex>
 #include <vector>
 // Internal partition: the Box2D worlds an env steps on. They are a cache, not state: with warm
 // starting off a Box2D step depends only on the ball's position and velocity, which every step
 // writes from EnvData first. So EnvData stays a complete snapshot, copies of it step identically,
-// and the Env stays immutable from the caller's side.
+// and the Env holds nothing mutable: the worlds are the EnvData's workspace.
 module mimic.envs.point_maze:scratch;
 import :maze;
+import mimic.envs.api;
 import mimic.physics.box2d;
 
 namespace mimic::envs::point_maze {
 
-/// One world per env index, each holding the walls and one ball. Env i of any batch always
-/// steps in a world of its own, so a batch is bitwise the same as its envs run alone.
-struct Scratch {
+/// One world per env index, each holding the walls and one ball: an EnvData's workspace. Env i
+/// of any batch always steps in a world of its own, so a batch is bitwise the same as its envs
+/// run alone, and slices of a batch step alike on separate threads.
+struct Scratch final : Workspace {
   std::vector<physics::box2d::World> worlds;  // (n_envs)
   std::vector<physics::box2d::BodyId> balls;  // (n_envs)
 };
 
-/// Hands a Scratch to each concurrent step() call: a lock-free slot for the usual
-/// single-threaded case, a mutex-protected free list otherwise. Worlds are built on first use
-/// (the only allocation); later steps allocate nothing.
-class ScratchPool {
+/// Builds the worlds of a Scratch from the maze's wall loops (immutable after construction).
+class WorldMaker {
  public:
-  ScratchPool(const std::vector<std::vector<Xy>>& loops, bool walls);
-  ~ScratchPool();
-  ScratchPool(const ScratchPool&) = delete;
-  ScratchPool& operator=(const ScratchPool&) = delete;
+  WorldMaker(const std::vector<std::vector<Xy>>& loops, bool walls);
 
-  /// A Scratch with at least `n_envs` worlds, owned by the caller until release().
-  Scratch* acquire(int n_envs);
-  /// Returns a Scratch from acquire().
-  void release(Scratch* scratch);
-
- private:
+  /// Adds worlds to `s` until it has `n_envs` (only on the first step of an EnvData: later
+  /// steps allocate nothing).
   void grow(Scratch& s, int n_envs) const;
 
+ private:
   std::vector<std::vector<physics::box2d::Vec2>> loops_;
   bool walls_ = true;
-  std::atomic<Scratch*> fast_{nullptr};
-  std::mutex mutex_;
-  std::vector<Scratch*> free_;                 // guarded by mutex_
-  std::vector<std::unique_ptr<Scratch>> all_;  // guarded by mutex_; owns every Scratch
 };
 
 }  // namespace mimic::envs::point_maze

@@ -1,6 +1,7 @@
 module;
 #include <algorithm>
 #include <cmath>
+#include <memory>
 #include <span>
 module mimic.envs.point_maze;
 import :scratch;
@@ -12,14 +13,17 @@ namespace mimic::envs::point_maze {
 
 namespace box2d = physics::box2d;
 
+std::unique_ptr<Workspace> PointMazeEnv::make_workspace() const { return std::make_unique<Scratch>(); }
+
 void PointMazeEnv::step(EnvData& data, std::span<const double> actions) const {
   flag_nonfinite_actions(spec_, data, actions);
-  Scratch* scratch = pool_->acquire(data.n_envs);
+  Scratch& scratch = *static_cast<Scratch*>(workspace(data));
+  worlds_->grow(scratch, data.n_envs);
   const std::size_t n_goals = maze_.goal_candidates().size();
   for (int i = 0; i < data.n_envs; ++i) {
     if (data.invalid[i]) continue;  // finish_step: reward 0, terminated; the state is kept
-    box2d::World& world = scratch->worlds[i];
-    const box2d::BodyId ball = scratch->balls[i];
+    box2d::World& world = scratch.worlds[i];
+    const box2d::BodyId ball = scratch.balls[i];
     // PointEnv.step: clip the action, clip qvel per component, then one mj_step with ctrl = a.
     const double ax = std::clamp(actions[2 * i], -1.0, 1.0);
     const double ay = std::clamp(actions[2 * i + 1], -1.0, 1.0);
@@ -61,7 +65,6 @@ void PointMazeEnv::step(EnvData& data, std::span<const double> actions) const {
       data.rng[i] = rng.state();
     }
   }
-  pool_->release(scratch);
   finish_step(*this, data);
 }
 

@@ -3,7 +3,6 @@ module;
 #include <cmath>
 #include <cstdint>
 #include <memory>
-#include <mutex>
 #include <span>
 #include <string>
 module mimic.envs.reacher;
@@ -18,10 +17,17 @@ constexpr int kNq = 4;  // joint0, joint1, target_x, target_y (MuJoCo's layout)
 constexpr double kDt = 0.02;
 constexpr std::array<double, 3> kFingertip{kLink1Length, 0.0, 0.0};  // in link 1's frame
 
+// The Bullet articulation one EnvData steps on. Scratch, not state: every step and refresh
+// writes its configuration from qpos/qvel before reading it back.
+struct ArmWork final : Workspace {
+  explicit ArmWork(const physics::bullet::ArticulationDesc& desc) : art(desc) {}
+  physics::bullet::Articulation art;
+};
+
 class ReacherEnv final : public Env {
  public:
   explicit ReacherEnv(const ReacherOptions& options)
-      : options_(options), art_(reacher_model(options.legacy_capsule_inertia)) {
+      : options_(options), model_(reacher_model(options.legacy_capsule_inertia)) {
     const bool v4 = options.version == Version::v4;
     spec_.name = !options.name.empty() ? options.name : (v4 ? "reacher-v4" : "reacher");
     spec_.obs_dim = v4 ? 11 : 10;
@@ -44,10 +50,10 @@ class ReacherEnv final : public Env {
   const EnvSpec& spec() const override { return spec_; }
 
   void step(EnvData& d, std::span<const double> actions) const override {
-    const std::lock_guard<std::recursive_mutex> lock(mutex_);
     flag_nonfinite_actions(spec_, d, actions);
     const bool v4 = options_.version == Version::v4;
     const int od = spec_.obs_dim;
+    physics::bullet::Articulation& art = arm(d);
     for (int i = 0; i < d.n_envs; ++i) {
       double* terms = &d.reward_terms[i * 2];
       if (d.invalid[i]) {
@@ -61,7 +67,7 @@ class ReacherEnv final : public Env {
       // v4 rewards the state the agent acted on: -|obs[8:11]| of the pre-step observation.
       const double pre_dist = std::sqrt(obs[8] * obs[8] + obs[9] * obs[9]);
       // The arm's two joints are the articulation; the target's slide joints (qpos[2:4]) are not.
-      if (!art_.step_if_finite(std::span<double>(qpos, 2), std::span<double>(qvel, 2), std::span<const double>(a, 2))) {
+      if (!art.step_if_finite(std::span<double>(qpos, 2), std::span<double>(qvel, 2), std::span<const double>(a, 2))) {
         d.invalid[i] = 1;  // blow-up: keep the pre-step state, finish_step terminates
         terms[0] = terms[1] = 0.0;
         continue;
@@ -69,7 +75,7 @@ class ReacherEnv final : public Env {
       // The target's slide joints carry no force: MuJoCo's RK4 moves them at constant speed.
       qpos[2] += kDt * qvel[2];
       qpos[3] += kDt * qvel[3];
-      write_obs(d, i, art_.chain().point_world(1, kFingertip));
+      write_obs(d, i, art.chain().point_world(1, kFingertip));
       const double ctrl_cost = a[0] * a[0] + a[1] * a[1];
       terms[0] = -options_.reward_dist_weight * (v4 ? pre_dist : d.distance[i]);
       terms[1] = -options_.reward_control_weight * ctrl_cost;
@@ -84,7 +90,6 @@ class ReacherEnv final : public Env {
     core::check(i >= 0 && i < d.n_envs, "reacher set_state: env index out of range");
     core::check(qpos.size() == kNq && qvel.size() == kNq, "reacher set_state: qpos and qvel need 4 values");
     core::check(aux.empty(), "reacher set_state: the env has no aux state");
-    const std::lock_guard<std::recursive_mutex> lock(mutex_);
     for (int k = 0; k < kNq; ++k) {
       d.qpos[i * kNq + k] = qpos[k];
       d.qvel[i * kNq + k] = qvel[k];
@@ -108,15 +113,19 @@ class ReacherEnv final : public Env {
     qpos[3] = gy;
     for (int k = 0; k < kNq; ++k) qvel[k] = rng.uniform(-0.005, 0.005);
     qvel[2] = qvel[3] = 0.0;
-    const std::lock_guard<std::recursive_mutex> lock(mutex_);
     refresh(d, i);
   }
 
+  std::unique_ptr<Workspace> make_workspace() const override { return std::make_unique<ArmWork>(model_); }
+
  private:
+  physics::bullet::Articulation& arm(EnvData& d) const { return static_cast<ArmWork*>(workspace(d))->art; }
+
   // Gymnasium's set_state calls mj_forward: fresh kinematics of the current qpos.
   void refresh(EnvData& d, int i) const {
-    art_.chain().set_positions(std::span<const double>(&d.qpos[i * kNq], 2));
-    write_obs(d, i, art_.chain().point_world(1, kFingertip));
+    physics::bullet::Chain& chain = arm(d).chain();
+    chain.set_positions(std::span<const double>(&d.qpos[i * kNq], 2));
+    write_obs(d, i, chain.point_world(1, kFingertip));
   }
 
   void write_obs(EnvData& d, int i, const std::array<double, 3>& tip) const {
@@ -140,8 +149,7 @@ class ReacherEnv final : public Env {
 
   ReacherOptions options_;
   EnvSpec spec_;
-  mutable std::recursive_mutex mutex_;
-  mutable physics::bullet::Articulation art_;
+  physics::bullet::ArticulationDesc model_;
 };
 
 }  // namespace

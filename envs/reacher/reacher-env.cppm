@@ -44,8 +44,8 @@ physics::bullet::ArticulationDesc reacher_model(bool legacy_capsule_inertia);
 /// distance = |fingertip - target|, reward terms {reward_dist, reward_ctrl}. Rewards use the raw
 /// action (in double precision), the torque the clamped one. A non-finite action, or a step that
 /// would make the state non-finite, leaves the state unchanged and sets invalid = terminated = 1.
-/// Stepping one instance is serialised by a mutex (the Bullet chain caches state): use one
-/// instance per thread for parallel stepping.
+/// The Bullet chain is each EnvData's workspace: one instance steps separate EnvData on separate
+/// threads without locks.
 std::unique_ptr<Env> make_reacher(const ReacherOptions& options = {});
 
 }  // namespace mimic::envs::reacher

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <span>
 #include <vector>
 import mimic.core;
@@ -99,4 +100,86 @@ TEST(EnvApi, AutoResetKeepsTheFinishingStepsResults) {
   EXPECT_TRUE(d.truncated[0]);
   EXPECT_EQ(d.elapsed[0], 0);
   EXPECT_NEAR(d.reward[0], -std::abs(d.final_obs[0]), 1e-15);
+}
+
+namespace {
+
+// Line with a workspace that counts how often it was built.
+struct Counter final : mimic::envs::Workspace {
+  int steps = 0;
+};
+
+class CountingLine final : public mimic::envs::Env {
+ public:
+  const mimic::envs::EnvSpec& spec() const override { return line_.spec(); }
+  void step(mimic::envs::EnvData& d, std::span<const double> a) const override {
+    ++static_cast<Counter*>(workspace(d))->steps;
+    line_.step(d, a);
+  }
+  void set_state(mimic::envs::EnvData& d, int i, std::span<const double> q, std::span<const double> v,
+                 std::span<const double> x) const override {
+    line_.set_state(d, i, q, v, x);
+  }
+  static int steps(const mimic::envs::EnvData& d) {
+    return d.workspace.work ? static_cast<const Counter*>(d.workspace.work.get())->steps : -1;
+  }
+
+ protected:
+  void reset_model(mimic::envs::EnvData& d, int i, mimic::core::Rng& rng) const override {
+    d.qpos[i] = rng.uniform(-0.1, 0.1);
+    d.obs[i] = d.qpos[i];
+  }
+  std::unique_ptr<mimic::envs::Workspace> make_workspace() const override { return std::make_unique<Counter>(); }
+
+ private:
+  Line line_;
+};
+
+}  // namespace
+
+TEST(EnvApi, ACopyOfEnvDataNeverSharesTheWorkspace) {
+  CountingLine env;
+  auto d = env.make_data(2);
+  ASSERT_EQ(CountingLine::steps(d), 0);  // make_data builds it
+  env.reset(d, 3);
+  const std::vector<double> act = {0.1, 0.2};
+  env.step(d, act);
+  EXPECT_EQ(CountingLine::steps(d), 1);
+  auto copy = d;  // the state, not the workspace
+  EXPECT_EQ(copy.workspace.work, nullptr);
+  env.step(copy, act);
+  EXPECT_EQ(CountingLine::steps(copy), 1);  // built on the first step, its own
+  EXPECT_EQ(CountingLine::steps(d), 1);
+  copy = d;  // assignment keeps the target's own workspace
+  EXPECT_EQ(CountingLine::steps(copy), 1);
+  env.step(copy, act);
+  env.step(d, act);
+  EXPECT_EQ(copy.qpos, d.qpos);
+  EXPECT_EQ(CountingLine::steps(copy), 2);
+  // Data of another env (here: one whose make_workspace gives none) is rebuilt for this env.
+  Line other;
+  auto foreign = other.make_data(2);
+  env.reset(foreign, 3);
+  env.step(foreign, act);
+  EXPECT_EQ(CountingLine::steps(foreign), 1);
+}
+
+TEST(EnvApi, SlicesCopyRowsAndAssignSliceWritesThemBack) {
+  Line env;
+  auto d = env.make_data(5);
+  d.auto_reset = true;
+  env.reset(d, 9);
+  auto part = mimic::envs::slice(d, 1, 3);
+  ASSERT_EQ(part.n_envs, 3);
+  EXPECT_TRUE(part.auto_reset);
+  EXPECT_EQ(part.qpos, std::vector<double>(d.qpos.begin() + 1, d.qpos.begin() + 4));
+  EXPECT_EQ(part.rng.size(), 3u);
+  EXPECT_EQ(part.rng[0].stream, d.rng[1].stream);
+  const std::vector<double> act = {0.5, 0.5, 0.5};
+  env.step(part, act);
+  mimic::envs::assign_slice(d, 1, part);
+  EXPECT_EQ(d.qpos[2], part.qpos[1]);
+  EXPECT_EQ(d.elapsed, (std::vector<int>{0, 1, 1, 1, 0}));
+  EXPECT_DEATH((void)mimic::envs::slice(d, 4, 2), "slice: envs out of range");
+  EXPECT_DEATH(mimic::envs::assign_slice(d, 3, part), "assign_slice: envs out of range");
 }
